@@ -1,0 +1,41 @@
+# Two targets make the quick start: `make demo` (the main job) and `make test`.
+# Each creates .venv with Python 3.11 (or python3) and installs what it needs.
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV   := .venv
+BIN    := $(VENV)/bin
+
+.PHONY: demo test test-all bench bench-quick clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+
+# Core install: the package and its runtime dependencies.
+$(VENV)/.core: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e .
+	touch $@
+
+# Test install: pytest and hypothesis, torch's CPU build (the neural factor
+# model's tests) and Ray (the sweep backend's tests).
+$(VENV)/.test: $(VENV)/.core
+	$(BIN)/python -m pip install --quiet torch==2.13.0
+	$(BIN)/python -m pip install --quiet -e '.[test,neural,ray]'
+	touch $@
+
+demo: $(VENV)/.core
+	$(BIN)/dcg run configs/pipeline.yaml
+
+test: $(VENV)/.test
+	$(BIN)/python -m pytest -q
+
+test-all: $(VENV)/.test
+	$(BIN)/python -m pytest -q -m ''
+
+bench: $(VENV)/.test
+	$(BIN)/python -m bench
+
+bench-quick: $(VENV)/.test
+	$(BIN)/python -m bench --quick
+
+clean:
+	rm -rf $(VENV) .pytest_cache build *.egg-info

@@ -1,0 +1,29 @@
+# The US orbital segment plus JEM and Columbus: seven capsules connected by
+# the hatches of the Astrobee simulator's ISS model (FACTS.md): JEM-Harmony,
+# Harmony-Columbus, Harmony-US Lab, US Lab-Node 1, Node 1-Node 3, Node 3-Cupola.
+# Positions: centres of each module's keep-in boxes, ISS analysis frame
+# (+x forward, +y starboard, +z nadir; metres).
+name: iss
+frame: {front: +x, left: -y, up: -z}
+robot: astrobee
+objects:
+  - {id: jem, type: capsule, names: [jem, kibo, japanese experiment module], position: [10.94, -6.74, 4.85]}
+  - {id: harmony, type: capsule, names: [harmony, node 2, node two], position: [10.97, -0.01, 4.84]}
+  - {id: columbus, type: capsule, names: [columbus, european laboratory, european lab], position: [10.93, 4.6, 4.85]}
+  - {id: us_lab, type: capsule, names: [us lab, destiny, us laboratory, american laboratory], position: [2.48, 0.01, 4.85]}
+  - {id: node1, type: capsule, names: [unity, node 1, node one], position: [-4.46, 0.0, 4.85]}
+  - {id: node3, type: capsule, names: [tranquility, node 3, node three], position: [-4.46, -4.7, 4.84]}
+  - {id: cupola, type: capsule, names: [cupola], position: [-4.46, -6.84, 7.4]}
+  - {id: astrobee, type: robot, names: [astrobee, robot], in: jem, position: [9.816, -9.806, 4.293]}
+  - {id: laptop, type: laptop, in: jem, position: [11.0, -6.0, 4.8]}
+  - {id: drill, type: drill, in: jem, position: [11.0, -6.6, 4.8]}
+  - {id: camera, type: camera, in: columbus, position: [11.0, 4.0, 4.8]}
+  - {id: toolbox, type: toolbox, in: us_lab, position: [2.0, 0.5, 4.8]}
+  - {id: screwdriver, type: screwdriver, in: toolbox, position: [2.0, 0.5, 4.8]}
+connections:
+  - [jem, harmony]
+  - [harmony, columbus]
+  - [harmony, us_lab]
+  - [us_lab, node1]
+  - [node1, node3]
+  - [node3, cupola]

@@ -1,0 +1,89 @@
+"""The symbol space of a world (the paper's Eq. 8): every symbol a phrase may ground to.
+
+Gamma = objects u object types u spatial relations u regions u connections u
+locations u actions, built from the world's objects. The order is canonical
+(sorted), so a space built twice from the same world indexes identically.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Iterator
+
+from .symbols import SPATIAL_RELATIONS, Symbol
+from .world import World
+
+#: Object types that can hold other objects ("the screwdriver is in the toolbox").
+CONTAINER_TYPES = frozenset({"toolbox", "bag", "box", "container", "locker", "drawer",
+                             "cabinet", "rack", "case", "crate", "stowage"})
+
+
+@dataclass
+class SymbolSpace:
+    """An indexed, ordered set of symbols over one world.
+
+    ``cache`` is scratch space for per-space tables that later stages compute
+    once (feature columns, for instance) and reuse for every phrase.
+    """
+
+    world: World
+    symbols: tuple[Symbol, ...]
+    index: dict[Symbol, int] = field(repr=False)
+    cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+
+    @classmethod
+    def from_symbols(cls, world: World, symbols: Iterable[Symbol]) -> "SymbolSpace":
+        ordered = tuple(sorted(set(symbols)))
+        return cls(world, ordered, {s: i for i, s in enumerate(ordered)})
+
+    def __len__(self) -> int:
+        return len(self.symbols)
+
+    def __iter__(self) -> Iterator[Symbol]:
+        return iter(self.symbols)
+
+    def __contains__(self, sym: object) -> bool:
+        return sym in self.index
+
+    def index_of(self, sym: Symbol) -> int:
+        return self.index[sym]
+
+    def counts(self) -> dict[str, int]:
+        """Number of symbols per class, in a stable order."""
+        c = Counter(s.cls for s in self.symbols)
+        return dict(sorted(c.items()))
+
+    def extended(self, extra: Iterable[Symbol]) -> "SymbolSpace":
+        """A space with more symbols (used for corpora whose symbols a world cannot derive)."""
+        extra = [s for s in extra if s not in self.index]
+        if not extra:
+            return self
+        return SymbolSpace.from_symbols(self.world, self.symbols + tuple(extra))
+
+
+def is_container(world: World, object_id: str) -> bool:
+    o = world[object_id]
+    return o.type in CONTAINER_TYPES
+
+
+def build_symbol_space(world: World) -> SymbolSpace:
+    """All symbols of the Astrobee domain that the world supports."""
+    objs = world.objects
+    syms: list[Symbol] = []
+    syms += [Symbol.make("object", o.id) for o in objs]
+    syms += [Symbol.make("object_type", t) for t in world.types]
+    syms += [Symbol.make("spatial_relation", r) for r in SPATIAL_RELATIONS]
+    # Only capsules can be "connected" to something; every other relation applies to any object.
+    syms += [Symbol.make("region", r, o.id) for r in SPATIAL_RELATIONS for o in objs
+             if r != "connected" or o.is_capsule]
+    caps = world.capsule_ids
+    syms += [Symbol.make("connected", a, b) for i, a in enumerate(caps) for b in caps[i + 1:]]
+    places = list(caps) + [o.id for o in objs if not o.is_capsule and is_container(world, o.id)]
+    for o in objs:
+        if o.is_capsule or o.id == world.robot:
+            continue
+        syms += [Symbol.make("located", o.id, p) for p in places if p != o.id]
+    syms += [Symbol.make("action", "navigate", c) for c in caps]
+    syms += [Symbol.make("action", "pickup", o.id) for o in objs if o.can_be_picked]
+    return SymbolSpace.from_symbols(world, syms)

@@ -1,0 +1,31 @@
+# The full station with Astrobee in Node 1 (Unity). In Node 3: a laptop with a
+# camera to its left (-y) and a toolbox (holding a screwdriver) to its right (+y);
+# a second camera in the Cupola; a drill in the US Lab; a bag in Columbus.
+# Capsules, aliases and hatches as configs/worlds/iss.yaml. ISS analysis frame
+# (+x forward, +y starboard, +z nadir; metres): front is +x, left is -y, up is -z.
+name: node_hub
+frame: {front: +x, left: -y, up: -z}
+robot: astrobee
+objects:
+  - {id: jem, type: capsule, names: [jem, kibo, japanese experiment module], position: [10.94, -6.74, 4.85]}
+  - {id: harmony, type: capsule, names: [harmony, node 2, node two], position: [10.97, -0.01, 4.84]}
+  - {id: columbus, type: capsule, names: [columbus, european laboratory, european lab], position: [10.93, 4.6, 4.85]}
+  - {id: us_lab, type: capsule, names: [us lab, destiny, us laboratory, american laboratory], position: [2.48, 0.01, 4.85]}
+  - {id: node1, type: capsule, names: [unity, node 1, node one], position: [-4.46, 0.0, 4.85]}
+  - {id: node3, type: capsule, names: [tranquility, node 3, node three], position: [-4.46, -4.7, 4.84]}
+  - {id: cupola, type: capsule, names: [cupola], position: [-4.46, -6.84, 7.4]}
+  - {id: astrobee, type: robot, names: [astrobee, robot], in: node1, position: [-4.0, 0.3, 4.85]}
+  - {id: laptop, type: laptop, in: node3, position: [-4.5, -4.7, 4.8]}
+  - {id: camera_1, type: camera, in: node3, position: [-4.5, -5.3, 4.8]}
+  - {id: toolbox, type: toolbox, in: node3, position: [-4.5, -4.1, 4.8]}
+  - {id: screwdriver, type: screwdriver, in: toolbox, position: [-4.5, -4.1, 4.8]}
+  - {id: camera_2, type: camera, in: cupola, position: [-4.5, -6.9, 7.3]}
+  - {id: drill, type: drill, in: us_lab, position: [2.5, 0.0, 4.8]}
+  - {id: bag, type: bag, in: columbus, position: [10.9, 4.6, 4.8]}
+connections:
+  - [jem, harmony]
+  - [harmony, columbus]
+  - [harmony, us_lab]
+  - [us_lab, node1]
+  - [node1, node3]
+  - [node3, cupola]

@@ -1,0 +1,27 @@
+# The seven capsules with partial knowledge: only the JEM-Harmony and
+# Node 1-Node 3 hatches are known, and the laptop, camera, screwdriver and bag
+# have no known place (no 'in'); the laptop and bag have positions (in the US
+# Lab's and Node 1's volumes), the camera and screwdriver none. For declarations.
+# Capsules, aliases and hatches as configs/worlds/iss.yaml. ISS analysis frame
+# (+x forward, +y starboard, +z nadir; metres): front is +x, left is -y, up is -z.
+name: station_partial
+frame: {front: +x, left: -y, up: -z}
+robot: astrobee
+objects:
+  - {id: jem, type: capsule, names: [jem, kibo, japanese experiment module], position: [10.94, -6.74, 4.85]}
+  - {id: harmony, type: capsule, names: [harmony, node 2, node two], position: [10.97, -0.01, 4.84]}
+  - {id: columbus, type: capsule, names: [columbus, european laboratory, european lab], position: [10.93, 4.6, 4.85]}
+  - {id: us_lab, type: capsule, names: [us lab, destiny, us laboratory, american laboratory], position: [2.48, 0.01, 4.85]}
+  - {id: node1, type: capsule, names: [unity, node 1, node one], position: [-4.46, 0.0, 4.85]}
+  - {id: node3, type: capsule, names: [tranquility, node 3, node three], position: [-4.46, -4.7, 4.84]}
+  - {id: cupola, type: capsule, names: [cupola], position: [-4.46, -6.84, 7.4]}
+  - {id: astrobee, type: robot, names: [astrobee, robot], in: jem, position: [9.816, -9.806, 4.293]}
+  - {id: drill, type: drill, in: jem, position: [11.0, -6.6, 4.8]}
+  - {id: laptop, type: laptop, position: [2.5, 0.0, 4.8]}
+  - {id: camera, type: camera}
+  - {id: toolbox, type: toolbox, in: us_lab, position: [2.0, 0.5, 4.8]}
+  - {id: screwdriver, type: screwdriver}
+  - {id: bag, type: bag, position: [-4.5, 0.0, 4.8]}
+connections:
+  - [jem, harmony]
+  - [node1, node3]

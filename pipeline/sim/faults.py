@@ -1,0 +1,119 @@
+"""Fault scenarios, read from a config mapping.
+
+Example (YAML)::
+
+    seed: 7
+    closed_hatches: [[harmony, columbus]]     # moves through it stop at the hatch
+    position_noise_std_m: 0.03                # Gaussian noise on the sensed position, per axis
+    sensor_dropouts:                          # "in capsule" readings unavailable in these windows
+      - {start_s: 40.0, end_s: 70.0}
+    thruster_failure: {scale: 0.5, start_s: 0.0}   # limits scaled from start_s on
+
+A thruster failure applies to the moves that start at or after ``start_s``
+(the planner plans with the limits the propulsion system has at that time).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Mapping
+
+from dcg.errors import DCGError
+
+
+class ScenarioError(DCGError):
+    """A fault scenario with an unknown key or a bad value."""
+
+
+@dataclass(frozen=True)
+class TimeWindow:
+    """A closed interval of simulated time [start_s, end_s]."""
+
+    start_s: float
+    end_s: float
+
+    def contains(self, t: float) -> bool:
+        return self.start_s <= t <= self.end_s
+
+
+@dataclass(frozen=True)
+class ThrusterFailure:
+    """Propulsion degraded to ``scale`` of every speed/acceleration limit from ``start_s`` on."""
+
+    scale: float
+    start_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class FaultScenario:
+    """All faults of one run; the default is a healthy robot and station."""
+
+    seed: int = 0
+    closed_hatches: frozenset[frozenset[str]] = field(default_factory=frozenset)
+    position_noise_std_m: float = 0.0
+    sensor_dropouts: tuple[TimeWindow, ...] = ()
+    thruster_failure: ThrusterFailure | None = None
+
+    def hatch_closed(self, a: str, b: str) -> bool:
+        return frozenset((a, b)) in self.closed_hatches
+
+    def capsule_sensor_down(self, t: float) -> bool:
+        return any(w.contains(t) for w in self.sensor_dropouts)
+
+    def thrust_scale(self, t: float) -> float:
+        f = self.thruster_failure
+        return f.scale if f is not None and t >= f.start_s else 1.0
+
+    def as_config(self) -> dict[str, Any]:
+        """The scenario as a config mapping (``from_config(as_config())`` round-trips)."""
+        config: dict[str, Any] = {"seed": self.seed}
+        if self.closed_hatches:
+            config["closed_hatches"] = sorted(sorted(pair) for pair in self.closed_hatches)
+        if self.position_noise_std_m:
+            config["position_noise_std_m"] = self.position_noise_std_m
+        if self.sensor_dropouts:
+            config["sensor_dropouts"] = [{"start_s": w.start_s, "end_s": w.end_s} for w in self.sensor_dropouts]
+        if self.thruster_failure is not None:
+            config["thruster_failure"] = {"scale": self.thruster_failure.scale,
+                                          "start_s": self.thruster_failure.start_s}
+        return config
+
+    @classmethod
+    def from_config(cls, config: Mapping[str, Any] | None, capsules: Iterable[str] | None = None) -> "FaultScenario":
+        """Parse and check a scenario mapping (``None`` or ``{}``: no faults)."""
+        if config is None:
+            return cls()
+        if isinstance(config, FaultScenario):
+            return config
+        known = {"seed", "closed_hatches", "position_noise_std_m", "sensor_dropouts", "thruster_failure"}
+        unknown = set(config) - known
+        if unknown:
+            raise ScenarioError(f"unknown fault key(s) {sorted(unknown)}; known: {sorted(known)}")
+        capsule_set = set(capsules) if capsules is not None else None
+        hatches = []
+        for pair in config.get("closed_hatches", []) or []:
+            if len(pair) != 2 or pair[0] == pair[1]:
+                raise ScenarioError(f"closed_hatches entries are two different capsules, got {pair!r}")
+            if capsule_set is not None and not set(pair) <= capsule_set:
+                raise ScenarioError(f"closed hatch {pair!r} names an unknown capsule")
+            hatches.append(frozenset(pair))
+        noise = float(config.get("position_noise_std_m", 0.0))
+        if noise < 0:
+            raise ScenarioError(f"position_noise_std_m must be >= 0, got {noise}")
+        windows = []
+        for w in config.get("sensor_dropouts", []) or []:
+            try:
+                window = TimeWindow(float(w["start_s"]), float(w["end_s"]))
+            except (KeyError, TypeError, ValueError):
+                raise ScenarioError(f"sensor_dropouts entries need start_s and end_s, got {w!r}") from None
+            if window.end_s < window.start_s:
+                raise ScenarioError(f"sensor dropout ends before it starts: {w!r}")
+            windows.append(window)
+        thruster = None
+        if config.get("thruster_failure") is not None:
+            t = config["thruster_failure"]
+            scale = float(t.get("scale", 0.5))
+            if not 0 < scale <= 1:
+                raise ScenarioError(f"thruster_failure.scale must be in (0, 1], got {scale}")
+            thruster = ThrusterFailure(scale, float(t.get("start_s", 0.0)))
+        return cls(int(config.get("seed", 0)), frozenset(hatches), noise, tuple(windows), thruster)

@@ -1,0 +1,42 @@
+"""What the controller and the log can read from the simulated robot."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SensorReading:
+    """One sensor snapshot.
+
+    ``in_capsule`` has one entry per capsule; exactly one is true when
+    ``capsule_available``, all are false during a sensor dropout. It is
+    derived from the *sensed* (possibly noisy) position, like a real
+    localisation-based sensor; ``position``/``attitude`` are the sensed pose.
+    """
+
+    time_s: float
+    in_capsule: Mapping[str, bool]
+    capsule_available: bool
+    position: tuple[float, float, float]
+    attitude: tuple[float, float, float, float]   # (x, y, z, w)
+    yaw_rad: float
+    holding: frozenset[str]
+
+    @property
+    def capsule(self) -> str | None:
+        """The capsule the sensor reports, or None when unavailable."""
+        for c, inside in self.in_capsule.items():
+            if inside:
+                return c
+        return None
+
+
+def position_noise(rng: np.random.Generator, std: float) -> np.ndarray:
+    """Zero-mean Gaussian noise per axis (zeros without drawing when std is 0, so seeds stay aligned)."""
+    if std <= 0:
+        return np.zeros(3)
+    return rng.normal(0.0, std, size=3)

@@ -47,8 +47,15 @@ POS_TAGS = frozenset({
 SPLITS = ("train", "dev", "test", "novel")
 _EXAMPLE_KEYS = {"id", "utterance", "world", "tree", "tags", "note"}
 
+def _observed_space(world: World) -> SymbolSpace:
+    from .h2sl_space import build_observed_space  # lazy: imported corpora only (dcg/h2sl_space.py)
+
+    return build_observed_space(world)
+
+
 #: How a corpus builds each example's symbol space (``corpus.yaml: symbol_space``).
-SPACE_BUILDERS: dict[str, Callable[[World], SymbolSpace]] = {"astrobee": build_symbol_space}
+SPACE_BUILDERS: dict[str, Callable[[World], SymbolSpace]] = {"astrobee": build_symbol_space,
+                                                              "observed": _observed_space}
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from dcg.errors import DCGError
 
 #: Subcommand modules, in the order ``dcg --help`` lists them.
 COMMAND_MODULES = (
-    "world", "corpus", "train", "evaluate", "ground", "synth",
+    "run", "world", "corpus", "train", "evaluate", "ground", "synth",
     "scenario", "chat", "sweep", "bench",
 )
 

@@ -1,0 +1,233 @@
+"""Cross-validated DCG grounding on h2sl corpora, next to h2sl's own figures.
+
+    .venv/bin/python bench/bench_h2sl.py                       # example_corpus, 5 folds
+    .venv/bin/python bench/bench_h2sl.py --corpus navigation_corpus/objects_in_groups --folds 5 --only-fold 0
+    .venv/bin/python bench/bench_h2sl.py --parser              # also the parser's bracket F1 per corpus
+
+Folds are fixed as h2sl's comparison needs them: the corpus's files sorted by
+name, fold k = the examples whose index mod K == k. For each fold a Grounder is
+trained (``train.fit.train_grounder``, the default config) on the other folds
+and grounds every held-out example on its *gold* phrase tree (as h2sl's
+figures do), reporting
+
+* root accuracy: the root phrase's grounding set is exactly right;
+* complete-tree accuracy: every phrase's set is exactly right;
+* seconds per example (grounding only) and per fold (training).
+
+The symbol dictionary that builds each world's space is scraped from the
+training folds only (``--dictionary fold``, the default; ``corpus`` uses the
+dictionary of the whole corpus, as ``dcg corpus validate`` does), so a test
+example's value never seen in training cannot be predicted. With
+``--end-to-end`` the held-out utterances are also parsed (parser fitted on the
+training folds) and grounded from text; a complete tree then also needs the
+parse to equal the gold tree.
+
+h2sl's figures (measured on this kind of machine, same folds): example_corpus
+14/34 complete trees (41%), 15/34 roots, 1.75 s per example;
+navigation_corpus/objects_in_groups fold 0: 6/15 complete trees, ~200 s per
+example, 385 s and 1.2 GB to train.
+
+Results are written as JSON to ``bench/results/h2sl_cv_<corpus>.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+H2SL = {
+    "example_corpus": {"examples": 34, "complete": 14, "root": 15, "s_per_example": 1.75},
+    "navigation_corpus/objects_in_groups": {"fold": 0, "examples": 15, "complete": 6,
+                                            "s_per_example": 200.0, "train_s": 385.0},
+}
+
+
+class FoldCorpus:
+    """The two things ``train_grounder`` needs of a corpus, with a fold's own dictionary."""
+
+    def __init__(self, symbol_space: str, space_of):
+        self.symbol_space = symbol_space
+        self.space = space_of
+
+
+def folds_of(examples, k: int):
+    ordered = sorted(examples, key=lambda e: e.id)
+    return [[e for i, e in enumerate(ordered) if i % k == f] for f in range(k)], ordered
+
+
+def import_corpus(h2sl_root: Path, name: str, work: Path) -> Path:
+    from pipeline.h2sl import import_h2sl
+
+    out = work / name.replace("/", "__")
+    import_h2sl(h2sl_root / name, out, force=True)
+    return out
+
+
+def exact_sets(gold, pred) -> tuple[bool, bool]:
+    g = [p.groundings or () for p in gold.postorder()]
+    p = [q.groundings or () for q in pred.postorder()]
+    same_shape = gold.to_string(False) == pred.to_string(False)
+    root = tuple(g[-1]) == tuple(p[-1])
+    return root, same_shape and all(tuple(a) == tuple(b) for a, b in zip(g, p))
+
+
+def run_cv(corpus_dir: Path, k: int, only_fold: int | None, dictionary: str, end_to_end: bool,
+           overrides: list[str], log) -> dict:
+    from dcg.corpus import load_corpus
+    from dcg.h2sl_space import generate_space, scrape_dictionary
+    from train.config import load_train_config
+    from train.fit import train_grounder
+
+    corpus = load_corpus(corpus_dir)
+    folds, ordered = folds_of(corpus.examples, k)
+    cfg = load_train_config(None, overrides)
+    per_fold = []
+    rows = []
+    for f, test in enumerate(folds):
+        if only_fold is not None and f != only_fold:
+            continue
+        train = [e for e in ordered if e not in test]
+        if dictionary == "fold":
+            d = scrape_dictionary((e.world, e.tree) for e in train)
+            cache: dict = {}
+
+            def space_of(world, d=d, cache=cache):
+                hit = cache.get(id(world))
+                if hit is None or hit[0] is not world:
+                    hit = cache[id(world)] = (world, generate_space(world, d))
+                return hit[1]
+
+            fc = FoldCorpus(corpus.symbol_space, space_of)
+        else:
+            fc = corpus
+        t0 = time.perf_counter()
+        grounder, report = train_grounder(cfg, corpus=fc, examples=train, fit_parser=end_to_end)
+        train_s = time.perf_counter() - t0
+        for e in test:
+            grounder.use_space(e.world, fc.space(e.world))
+        # warm-up (feature tables of each space are built once per world)
+        for e in test:
+            grounder.ground_tree(e.tree.strip(), e.world, e.utterance)
+        n_root = n_complete = n_e2e_root = n_e2e_complete = 0
+        times, e2e_times = [], []
+        for e in test:
+            missing = sum(1 for p in e.tree.postorder() for s in p.groundings if s not in fc.space(e.world))
+            t1 = time.perf_counter()
+            res = grounder.ground_tree(e.tree.strip(), e.world, e.utterance)
+            times.append(time.perf_counter() - t1)
+            root, complete = exact_sets(e.tree, res.tree)
+            n_root += root
+            n_complete += complete
+            row = {"id": e.id, "fold": f, "root": root, "complete": complete,
+                   "ms": round(times[-1] * 1e3, 3), "gold_symbols_outside_space": missing,
+                   "predicted_root": [s.text for s in res.root],
+                   "gold_root": [s.text for s in e.tree.groundings]}
+            if end_to_end:
+                t1 = time.perf_counter()
+                res2 = grounder.ground(e.utterance, e.world)
+                e2e_times.append(time.perf_counter() - t1)
+                r2, c2 = exact_sets(e.tree, res2.tree)
+                n_e2e_root += r2
+                n_e2e_complete += c2
+                row.update(e2e_root=r2, e2e_complete=c2, e2e_ms=round(e2e_times[-1] * 1e3, 3))
+            rows.append(row)
+        fr = {"fold": f, "train_examples": len(train), "test_examples": len(test), "root": n_root,
+              "complete": n_complete, "train_s": round(train_s, 3),
+              "median_ms_per_example": round(statistics.median(times) * 1e3, 3),
+              "mean_ms_per_example": round(statistics.mean(times) * 1e3, 3)}
+        if end_to_end:
+            fr.update(e2e_root=n_e2e_root, e2e_complete=n_e2e_complete,
+                      e2e_median_ms=round(statistics.median(e2e_times) * 1e3, 3))
+        per_fold.append(fr)
+        log(f"fold {f}: {n_complete}/{len(test)} complete, {n_root}/{len(test)} root, "
+            f"train {train_s:.2f}s, {fr['median_ms_per_example']:.2f} ms/example"
+            + (f"; end-to-end {n_e2e_complete} complete, {n_e2e_root} root" if end_to_end else ""))
+    n = sum(fr["test_examples"] for fr in per_fold)
+    total = {"examples": n, "root": sum(fr["root"] for fr in per_fold),
+             "complete": sum(fr["complete"] for fr in per_fold),
+             "train_s_mean": round(statistics.mean(fr["train_s"] for fr in per_fold), 3),
+             "ms_per_example_median": round(statistics.median(r["ms"] for r in rows), 3),
+             "ms_per_example_mean": round(statistics.mean(r["ms"] for r in rows), 3)}
+    total["root_acc"] = round(total["root"] / n, 4)
+    total["complete_acc"] = round(total["complete"] / n, 4)
+    if end_to_end:
+        total["e2e_root"] = sum(fr["e2e_root"] for fr in per_fold)
+        total["e2e_complete"] = sum(fr["e2e_complete"] for fr in per_fold)
+    return {"folds": per_fold, "total": total, "examples": rows}
+
+
+def parser_cv(corpus_dir: Path, k: int) -> dict:
+    from dcg.corpus import load_corpus
+    from dcg.parse import UtteranceParser, corpus_bracket_f1
+
+    corpus = load_corpus(corpus_dir)
+    folds, ordered = folds_of(corpus.examples, k)
+    pairs, times, fallbacks = [], [], 0
+    for test in folds:
+        p = UtteranceParser().fit([e.tree for e in ordered if e not in test])
+        for e in test:
+            t0 = time.perf_counter()
+            pairs.append((e.tree, p.parse(e.utterance)))
+            times.append(time.perf_counter() - t0)
+        fallbacks += p.stats["fallback"]
+    r = corpus_bracket_f1(pairs)
+    r["median_ms"] = statistics.median(times) * 1e3
+    r["fallbacks"] = fallbacks
+    return r
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--h2sl", default="/work/shared/reference/h2sl", help="h2sl reference corpora root")
+    ap.add_argument("--corpus", default="example_corpus", help="corpus under --h2sl (default example_corpus)")
+    ap.add_argument("--folds", type=int, default=5)
+    ap.add_argument("--only-fold", type=int, default=None)
+    ap.add_argument("--dictionary", choices=("fold", "corpus"), default="fold")
+    ap.add_argument("--end-to-end", action="store_true", help="also parse and ground from the text")
+    ap.add_argument("--parser", action="store_true", help="also report the parser's cross-validated bracket F1")
+    ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                    help="training config override (as dcg train --set)")
+    ap.add_argument("--out", default=None, help="JSON results file")
+    args = ap.parse_args(argv)
+
+    def log(msg):
+        print(msg, flush=True)
+
+    with tempfile.TemporaryDirectory() as tmp:
+        cdir = import_corpus(Path(args.h2sl), args.corpus, Path(tmp))
+        result = {"corpus": args.corpus, "folds": args.folds, "only_fold": args.only_fold,
+                  "dictionary": args.dictionary, "overrides": args.overrides,
+                  "h2sl": H2SL.get(args.corpus)}
+        if args.parser:
+            result["parser"] = parser_cv(cdir, args.folds)
+            r = result["parser"]
+            log(f"parser: bracket F1 {r['f1']:.3f} (P {r['precision']:.3f} R {r['recall']:.3f}), exact "
+                f"{r['exact']:.2f}, {r['fallbacks']} fallbacks, median {r['median_ms']:.3f} ms")
+        result.update(run_cv(cdir, args.folds, args.only_fold, args.dictionary, args.end_to_end,
+                             args.overrides, log))
+    t = result["total"]
+    log(f"{args.corpus}: DCG {t['complete']}/{t['examples']} complete trees ({t['complete_acc']:.0%}), "
+        f"{t['root']}/{t['examples']} roots ({t['root_acc']:.0%}), {t['ms_per_example_median']:.2f} ms "
+        f"median per example, {t['train_s_mean']:.2f} s per fold to train")
+    h = H2SL.get(args.corpus)
+    if h:
+        log(f"h2sl (same folds): {h['complete']}/{h['examples']} complete, "
+            + (f"{h['root']}/{h['examples']} roots, " if "root" in h else "")
+            + f"{h['s_per_example']} s per example")
+    out = Path(args.out) if args.out else ROOT / "bench" / "results" / f"h2sl_cv_{args.corpus.replace('/', '__')}.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=1) + "\n")
+    log(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

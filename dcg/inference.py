@@ -1,0 +1,184 @@
+"""Bottom-up beam search over a phrase tree (the DCG's inference, as in h2sl).
+
+Phrases are visited children first. A *solution* of a phrase is a set of true
+symbols of the space together with one kept solution of each child phrase; its
+score is the joint log-probability of the subtree,
+
+    score = sum over children of their solution's score
+          + sum over symbols j of log p(phi_ij | children's sets),
+
+with log p(true) for symbols in the set and log p(false) for the others: the
+factors of Eq. 9 are independent given the children, so the subtree's
+probability is their product.
+
+For one child context the best set is {j : p_j > 0.5}; every other set costs
+the sum of |logit_j| of the symbols it flips. The k best sets are therefore
+the k smallest subset sums of those costs, enumerated exactly with a heap over
+the k-1 cheapest flips (a set in the top k never flips a symbol outside them):
+O(n + k log k) per context instead of 2^n.
+
+The scorer is any callable mapping (phrase index, phrase, contexts) to
+log-probabilities; this module knows nothing of features or weights.
+"""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass
+from typing import Protocol, Sequence
+
+import numpy as np
+
+from .tree import Phrase
+
+#: For each child phrase, the rows (symbol indices) of one of its kept solutions.
+Context = tuple[tuple[int, ...], ...]
+
+
+class PhraseScorer(Protocol):
+    def __call__(self, index: int, phrase: Phrase, contexts: Sequence[Context]) -> np.ndarray:
+        """Log-probabilities (len(contexts), n_symbols, 2): [..., 0] false, [..., 1] true."""
+        ...
+
+
+@dataclass(frozen=True)
+class Solution:
+    rows: tuple[int, ...]            # true symbols of the phrase, ascending
+    probabilities: tuple[float, ...]  # p(true) of each of ``rows``
+    score: float                     # joint log-probability of the subtree
+    local: float                     # this phrase's own log-probability
+    children: tuple[int, ...]        # index into each child's beam
+
+
+@dataclass(frozen=True)
+class BeamResult:
+    phrases: tuple[Phrase, ...]                 # post-order, root last
+    solutions: tuple[Solution, ...]             # the best joint solution's choice per phrase
+    root_beam: tuple[Solution, ...]             # the root's kept alternatives, best first
+
+    @property
+    def score(self) -> float:
+        return self.solutions[-1].score
+
+
+def _cheapest_flip_sets(costs: Sequence[float], k: int) -> list[tuple[float, tuple[int, ...]]]:
+    """The k cheapest subsets (empty one first) of items with sorted non-negative ``costs``.
+
+    Heap over subsets as index tuples: from a subset ending at i, either add
+    i+1 or move its last element to i+1. Every subset is reached exactly once
+    and popped in nondecreasing total cost.
+    """
+    out: list[tuple[float, tuple[int, ...]]] = [(0.0, ())]
+    m = len(costs)
+    if m == 0 or k <= 1:
+        return out
+    heap: list[tuple[float, tuple[int, ...]]] = [(costs[0], (0,))]
+    while heap and len(out) < k:
+        total, subset = heapq.heappop(heap)
+        out.append((total, subset))
+        i = subset[-1]
+        if i + 1 < m:
+            heapq.heappush(heap, (total + costs[i + 1], subset + (i + 1,)))
+            heapq.heappush(heap, (total - costs[i] + costs[i + 1], subset[:-1] + (i + 1,)))
+    return out
+
+
+def _flip_candidates(log_true: np.ndarray, log_false: np.ndarray, k: int
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For each row (context): best mask, its log-probability, and the k-1 cheapest
+    flips (symbol indices and costs, ascending)."""
+    best = log_true > log_false
+    base = np.where(best, log_true, log_false).sum(axis=-1)
+    cost = np.abs(log_true - log_false)
+    m = min(k - 1, cost.shape[-1])
+    if m <= 0:
+        empty = np.zeros(cost.shape[:-1] + (0,), dtype=np.int64)
+        return best, base, empty, empty.astype(float)
+    if m < cost.shape[-1]:
+        cheap = np.argpartition(cost, m - 1, axis=-1)[..., :m]
+    else:
+        cheap = np.broadcast_to(np.arange(m), cost.shape[:-1] + (m,))
+    c = np.take_along_axis(cost, cheap, axis=-1)
+    order = np.argsort(c, axis=-1, kind="stable")
+    return best, base, np.take_along_axis(cheap, order, axis=-1), np.take_along_axis(c, order, axis=-1)
+
+
+def k_best_sets(log_true: np.ndarray, log_false: np.ndarray, k: int) -> list[tuple[np.ndarray, float]]:
+    """The k most probable truth assignments of independent binary symbols.
+
+    Returns (boolean mask of true symbols, log-probability) pairs, best first.
+    A set in the top k never flips a symbol outside the k-1 cheapest flips,
+    so only those are enumerated.
+    """
+    if k < 1:
+        raise ValueError("k must be at least 1")
+    best, base, cheap, cost = _flip_candidates(np.asarray(log_true, float), np.asarray(log_false, float), k)
+    out = []
+    for total, subset in _cheapest_flip_sets(cost.tolist(), k):
+        mask = best.copy()
+        mask[cheap[list(subset)]] ^= True
+        out.append((mask, float(base) - total))
+    return out
+
+
+def _child_combinations(beams: Sequence[Sequence[Solution]], limit: int) -> list[tuple[float, tuple[int, ...]]]:
+    """The ``limit`` best combinations of one solution per child, by summed score."""
+    combos: list[tuple[float, tuple[int, ...]]] = [(0.0, ())]
+    for beam in beams:
+        merged = [(s + sol.score, ch + (j,)) for s, ch in combos for j, sol in enumerate(beam)]
+        merged.sort(key=lambda t: -t[0])
+        combos = merged[:limit]
+    return combos
+
+
+def beam_search(tree: Phrase, scorer: PhraseScorer, beam_width: int = 4,
+                max_contexts: int = 16, prune_margin: float = float("inf")) -> BeamResult:
+    """Ground every phrase of ``tree``; ``beam_width`` 1 is greedy inference.
+
+    ``max_contexts`` caps the child-solution combinations scored per phrase;
+    ``prune_margin`` drops kept solutions whose joint log-probability is more
+    than that below the phrase's best (they would need to gain that much
+    higher up to win), which saves scoring hopeless child contexts.
+    """
+    if beam_width < 1 or max_contexts < 1:
+        raise ValueError("beam_width and max_contexts must be at least 1")
+    if not prune_margin > 0:
+        raise ValueError("prune_margin must be positive (inf: no pruning)")
+    phrases = list(tree.postorder())
+    position = {id(p): i for i, p in enumerate(phrases)}
+    children = [[position[id(c)] for c in p.phrases] for p in phrases]
+    beams: list[list[Solution]] = []
+    for i, phrase in enumerate(phrases):
+        combos = _child_combinations([beams[c] for c in children[i]], max_contexts)
+        contexts = [tuple(beams[c][j].rows for c, j in zip(children[i], choice)) for _, choice in combos]
+        logp = np.asarray(scorer(i, phrase, contexts))
+        lt, lf = logp[..., 1], logp[..., 0]
+        best, base, cheap, cost = _flip_candidates(lt, lf, beam_width)
+        # (joint score, context, flip subset): only the kept ones become Solutions.
+        ranked: list[tuple[float, int, int, tuple[int, ...]]] = []
+        for k, (child_score, _) in enumerate(combos):
+            top = child_score + float(base[k])
+            for total, subset in _cheapest_flip_sets(cost[k].tolist(), beam_width):
+                ranked.append((top - total, k, len(ranked), subset))
+        # Ties keep enumeration order (better children first), hence the counter.
+        ranked.sort(key=lambda t: (-t[0], t[2]))
+        kept: list[Solution] = []
+        for score, k, _, subset in ranked[:beam_width]:
+            if kept and score < kept[0].score - prune_margin:
+                break
+            mask = best[k].copy()
+            if subset:
+                mask[cheap[k][list(subset)]] ^= True
+            rows = np.flatnonzero(mask)
+            kept.append(Solution(rows=tuple(rows.tolist()), probabilities=tuple(np.exp(lt[k, rows]).tolist()),
+                                 score=score, local=score - combos[k][0], children=combos[k][1]))
+        beams.append(kept)
+    chosen: list[Solution | None] = [None] * len(phrases)
+
+    def assign(i: int, sol: Solution) -> None:
+        chosen[i] = sol
+        for c, j in zip(children[i], sol.children):
+            assign(c, beams[c][j])
+
+    assign(len(phrases) - 1, beams[-1][0])
+    return BeamResult(tuple(phrases), tuple(chosen), tuple(beams[-1]))  # type: ignore[arg-type]

@@ -1,0 +1,276 @@
+"""The factor model interface: p(phi_ij = true | features of phrase i, symbol j, children, world).
+
+Inference and training see a factor model only through :class:`FactorModel`:
+it is fitted on a sparse binary feature matrix (one row per (phrase, symbol)
+example, optionally weighted) and returns log-probabilities of "true" and
+"false" for new rows. The features come from :mod:`features`; the model does
+not know what they mean, so any binary classifier over sparse rows fits:
+the log-linear model here (the DCG's), or a neural model registered as
+``neural`` by another module with :func:`register_model_kind`.
+
+A model saves itself into a directory it owns (``save(dir)``; only arrays and
+JSON, no pickles) and is rebuilt by its class's ``load(dir)``; :func:`load_model`
+dispatches on the ``kind`` recorded there.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any, Callable, Mapping, Protocol, runtime_checkable
+
+import numpy as np
+from scipy import sparse
+
+from .errors import ConfigError, ModelError
+
+FACTOR_FILE = "factor.json"
+
+
+@runtime_checkable
+class FactorModel(Protocol):
+    """A binary classifier over sparse feature rows.
+
+    * ``fit(X, y, sample_weight=None) -> self``: X is (n_rows, n_features)
+      scipy CSR with 0/1 entries, y booleans, weights non-negative (identical
+      training rows are merged into one with their count as weight).
+    * ``log_proba(X) -> ndarray (n_rows, 2)``: columns log p(false), log p(true).
+    * ``predict_proba(X) -> ndarray (n_rows,)``: p(true).
+    * ``save(directory)`` / ``load(directory)`` (classmethod): files inside
+      ``directory`` plus a ``factor.json`` naming the kind (written by
+      :func:`save_model`).
+    * ``kind``: the registry name; ``n_features``: the width it was fitted on.
+    """
+
+    kind: str
+
+    @property
+    def n_features(self) -> int: ...
+
+    def fit(self, X: sparse.csr_matrix, y: np.ndarray,
+            sample_weight: np.ndarray | None = None) -> "FactorModel": ...
+
+    def log_proba(self, X: sparse.csr_matrix) -> np.ndarray: ...
+
+    def predict_proba(self, X: sparse.csr_matrix) -> np.ndarray: ...
+
+    def save(self, directory: str | os.PathLike) -> None: ...
+
+    @classmethod
+    def load(cls, directory: str | os.PathLike) -> "FactorModel": ...
+
+
+@runtime_checkable
+class RowScoringModel(Protocol):
+    """Optional fast path: ``log_proba_rows(rows, cols, n_rows)`` equals
+    ``log_proba(X)`` for the binary matrix X whose nonzeros are (rows[i], cols[i])
+    (pairs unique). Lets inference skip building a CSR matrix per phrase."""
+
+    def log_proba_rows(self, rows: np.ndarray, cols: np.ndarray, n_rows: int) -> np.ndarray: ...
+
+
+#: kind -> factory taking the config's ``model`` section (a mapping) and the seed.
+_FACTORIES: dict[str, Callable[[Mapping[str, Any], int], FactorModel]] = {}
+#: kind -> class with ``load``.
+_CLASSES: dict[str, type] = {}
+
+
+def register_model_kind(kind: str, cls: type,
+                        factory: Callable[[Mapping[str, Any], int], FactorModel]) -> None:
+    """Make ``model.kind: <kind>`` buildable and loadable (another module registers ``neural``)."""
+    _FACTORIES[kind] = factory
+    _CLASSES[kind] = cls
+
+
+def model_kinds() -> list[str]:
+    return sorted(_FACTORIES)
+
+
+def make_model(kind: str, params: Mapping[str, Any], seed: int = 0) -> FactorModel:
+    """A new, unfitted factor model of ``kind`` configured from the ``model`` config section."""
+    factory = _FACTORIES.get(kind)
+    if factory is None:
+        raise ConfigError(f"model.kind: no factor model {kind!r} is available; "
+                          f"available: {model_kinds()}")
+    return factory(params, seed)
+
+
+def save_model(model: FactorModel, directory: str | os.PathLike) -> None:
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    model.save(d)
+    (d / FACTOR_FILE).write_text(json.dumps({"kind": model.kind, "n_features": model.n_features}),
+                                 encoding="utf-8")
+
+
+def load_model(directory: str | os.PathLike) -> FactorModel:
+    d = Path(directory)
+    try:
+        meta = json.loads((d / FACTOR_FILE).read_text(encoding="utf-8"))
+        kind = meta["kind"]
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise ModelError(f"{d}: no readable {FACTOR_FILE} naming the factor model kind ({e})") from None
+    cls = _CLASSES.get(kind)
+    if cls is None:
+        raise ModelError(f"{d}: factor model kind {kind!r} is not available here "
+                         f"(available: {model_kinds()}); install its extra")
+    model = cls.load(d)
+    if model.n_features != meta.get("n_features"):
+        raise ModelError(f"{d}: factor model has {model.n_features} features, "
+                         f"{FACTOR_FILE} says {meta.get('n_features')}")
+    return model
+
+
+def log_sigmoid_pair(z: np.ndarray) -> np.ndarray:
+    """(n, 2) array of log(1 - sigmoid(z)), log sigmoid(z), computed stably."""
+    out = np.empty((z.shape[0], 2))
+    out[:, 0] = -np.logaddexp(0.0, z)
+    out[:, 1] = -np.logaddexp(0.0, -z)
+    return out
+
+
+class LogLinearFactorModel:
+    """The DCG's log-linear factor: p(true) = sigmoid(w . f + b) over binary features f.
+
+    Fitted by L2-regularised conditional log-likelihood with scikit-learn's
+    L-BFGS logistic regression. Parameters (the config's ``model`` section):
+
+    * ``C`` (> 0): inverse regularisation strength, as in scikit-learn;
+    * ``class_weight``: ``none`` or ``balanced`` (weights computed from the
+      *weighted* counts, since merged duplicate rows carry counts);
+    * ``positive_weight`` (> 0): extra weight on true examples (most symbols
+      of a space are false for a phrase);
+    * ``max_iter``, ``tol``: optimiser budget and tolerance;
+    * ``n_threads``: threads the optimiser may use (1 by default).
+    """
+
+    kind = "loglinear"
+    WEIGHTS_FILE = "weights.npz"
+
+    def __init__(self, C: float = 10.0, class_weight: str = "none", positive_weight: float = 1.0,
+                 max_iter: int = 1000, tol: float = 1e-6, n_threads: int = 1):
+        if not (isinstance(C, (int, float)) and C > 0):
+            raise ConfigError(f"model.C must be a positive number, got {C!r}")
+        if class_weight not in ("none", "balanced"):
+            raise ConfigError(f"model.class_weight must be 'none' or 'balanced', got {class_weight!r}")
+        if not (isinstance(positive_weight, (int, float)) and positive_weight > 0):
+            raise ConfigError(f"model.positive_weight must be a positive number, got {positive_weight!r}")
+        if not (isinstance(max_iter, int) and max_iter > 0):
+            raise ConfigError(f"model.max_iter must be a positive integer, got {max_iter!r}")
+        self.C = float(C)
+        self.class_weight = class_weight
+        self.positive_weight = float(positive_weight)
+        self.max_iter = max_iter
+        self.tol = float(tol)
+        if not (isinstance(n_threads, int) and n_threads > 0):
+            raise ConfigError(f"model.n_threads must be a positive integer, got {n_threads!r}")
+        self.n_threads = n_threads
+        self.coef_: np.ndarray | None = None
+        self.intercept_: float = 0.0
+        self.n_iter_: int = 0
+        self.converged_: bool = True
+
+    @property
+    def n_features(self) -> int:
+        return 0 if self.coef_ is None else int(self.coef_.size)
+
+    def get_params(self) -> dict[str, Any]:
+        return {"C": self.C, "class_weight": self.class_weight, "positive_weight": self.positive_weight,
+                "max_iter": self.max_iter, "tol": self.tol, "n_threads": self.n_threads}
+
+    def fit(self, X: sparse.csr_matrix, y: np.ndarray,
+            sample_weight: np.ndarray | None = None) -> "LogLinearFactorModel":
+        import warnings
+
+        from sklearn.exceptions import ConvergenceWarning
+        from sklearn.linear_model import LogisticRegression
+
+        y = np.asarray(y, dtype=bool)
+        if X.shape[0] != y.shape[0]:
+            raise ValueError(f"X has {X.shape[0]} rows but y has {y.shape[0]}")
+        w = np.ones(y.shape[0]) if sample_weight is None else np.asarray(sample_weight, dtype=float)
+        if w.shape != y.shape or (w < 0).any():
+            raise ValueError("sample_weight must be non-negative, one per row")
+        w = w.copy()
+        if self.class_weight == "balanced":
+            total, pos = w.sum(), w[y].sum()
+            neg = total - pos
+            if pos > 0 and neg > 0:
+                w[y] *= total / (2 * pos)
+                w[~y] *= total / (2 * neg)
+        w[y] *= self.positive_weight
+        n_features = X.shape[1]
+        if y.all() or not y.any():
+            # One class only: no decision boundary to learn; predict the constant.
+            self.coef_ = np.zeros(n_features)
+            self.intercept_ = 30.0 if y.all() else -30.0
+            return self
+        from threadpoolctl import threadpool_limits
+
+        clf = LogisticRegression(C=self.C, solver="lbfgs", max_iter=self.max_iter, tol=self.tol)
+        # One thread: the problem is small per iteration, and OpenMP threads fighting other
+        # processes for cores made fitting 10x slower in wall time on a busy machine.
+        with warnings.catch_warnings(record=True) as caught, threadpool_limits(self.n_threads):
+            warnings.simplefilter("always", ConvergenceWarning)
+            clf.fit(X, y, sample_weight=w)
+        self.converged_ = not any(issubclass(c.category, ConvergenceWarning) for c in caught)
+        self.coef_ = clf.coef_.ravel().astype(np.float64)
+        self.intercept_ = float(clf.intercept_[0])
+        self.n_iter_ = int(np.max(clf.n_iter_))
+        return self
+
+    def _check(self, X: sparse.spmatrix) -> None:
+        if self.coef_ is None:
+            raise ModelError("the factor model is not fitted")
+        if X.shape[1] != self.coef_.size:
+            raise ModelError(f"feature matrix has {X.shape[1]} columns; the model has {self.coef_.size}")
+
+    def decision_function(self, X: sparse.csr_matrix) -> np.ndarray:
+        self._check(X)
+        return X @ self.coef_ + self.intercept_
+
+    def log_proba(self, X: sparse.csr_matrix) -> np.ndarray:
+        return log_sigmoid_pair(self.decision_function(X))
+
+    def predict_proba(self, X: sparse.csr_matrix) -> np.ndarray:
+        return np.exp(self.log_proba(X)[:, 1])
+
+    def log_proba_rows(self, rows: np.ndarray, cols: np.ndarray, n_rows: int) -> np.ndarray:
+        """:class:`RowScoringModel` fast path: a sparse dot product as one bincount."""
+        if self.coef_ is None:
+            raise ModelError("the factor model is not fitted")
+        z = np.bincount(rows, weights=self.coef_[cols], minlength=n_rows) + self.intercept_
+        return log_sigmoid_pair(z)
+
+    def save(self, directory: str | os.PathLike) -> None:
+        if self.coef_ is None:
+            raise ModelError("cannot save an unfitted factor model")
+        d = Path(directory)
+        np.savez(d / self.WEIGHTS_FILE, coef=self.coef_, intercept=np.array([self.intercept_]))
+        (d / "loglinear.json").write_text(json.dumps(self.get_params()), encoding="utf-8")
+
+    @classmethod
+    def load(cls, directory: str | os.PathLike) -> "LogLinearFactorModel":
+        d = Path(directory)
+        try:
+            params = json.loads((d / "loglinear.json").read_text(encoding="utf-8"))
+            with np.load(d / cls.WEIGHTS_FILE, allow_pickle=False) as z:
+                coef = np.asarray(z["coef"], dtype=np.float64)
+                intercept = float(np.asarray(z["intercept"]).ravel()[0])
+        except (OSError, ValueError, KeyError, TypeError, IndexError) as e:
+            raise ModelError(f"{d}: cannot read the log-linear weights: {e}") from None
+        if coef.ndim != 1 or not np.all(np.isfinite(coef)) or not np.isfinite(intercept):
+            raise ModelError(f"{d}: log-linear weights are damaged (not a finite 1-d vector)")
+        model = cls(**params)
+        model.coef_, model.intercept_ = coef, intercept
+        return model
+
+
+def _loglinear_factory(params: Mapping[str, Any], seed: int) -> FactorModel:
+    # L-BFGS on a convex objective is deterministic: the seed is not needed.
+    keys = ("C", "class_weight", "positive_weight", "max_iter", "tol", "n_threads")
+    return LogLinearFactorModel(**{k: params[k] for k in keys if k in params})
+
+
+register_model_kind("loglinear", LogLinearFactorModel, _loglinear_factory)

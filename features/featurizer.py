@@ -1,0 +1,479 @@
+"""The featurizer: a phrase, its world's symbol space and its children's groundings
+to a sparse binary feature matrix with one row per symbol.
+
+Work is split by what it depends on, so inference redoes as little as possible:
+
+* per space (once, cached in ``space.cache``): symbol atoms, objects of each
+  row, name and value indexes, relation tables (:mod:`features.tables`);
+* per phrase: language atoms, crossed with every row's symbol atoms (T_LS),
+  and the world-name matches (T_WS);
+* per child context (one per combination of the children's kept solutions):
+  child atoms, cached per child symbol, crossed with the symbol atoms and the
+  context language atoms (T_CS).
+
+Each step is a handful of numpy operations over the whole space; no Python
+loop visits every symbol.
+"""
+
+from __future__ import annotations
+
+import uuid
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from scipy import sparse
+
+from dcg.errors import ModelError
+from dcg.space import SymbolSpace
+from dcg.tree import Phrase
+
+from .tables import SpaceTables, build_tables, flat_values
+from .templates import T_CS, T_LS, T_WS, language_atoms, resolve_groups, stem
+from .vocab import MAX_ATOMS, AtomVocab, FeatureIndex, pack
+
+#: A child context: for each child phrase, the rows (symbol indices) of its grounding set.
+ChildContext = Sequence[Sequence[int]]
+
+_EMPTY = np.zeros(0, dtype=np.int64)
+_WORLD_KINDS = ("name", "name_sub", "name_part", "type")
+_MAX_POSITIONS = 64   # argument positions per symbol told apart by the coverage atoms
+
+
+@dataclass
+class PhraseBase:
+    """The context-independent part of a phrase's features (keys, or columns once fitted)."""
+
+    rows: np.ndarray
+    values: np.ndarray          # feature columns
+    context_atoms: np.ndarray   # language atoms crossed with child/world atoms
+    # child symbol -> codes (row * n_features + column) of the T_CS features it adds here
+    child_codes: dict[int, np.ndarray] = field(default_factory=dict)
+
+
+def _cross(t: SpaceTables, rows: np.ndarray, atoms: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pair each (row, atom) entry with every context symbol atom of its row (no object
+    types, see :func:`features.tables.symbol_atoms`): (rows, symbol atoms, atoms)."""
+    if rows.size == 0:
+        return _EMPTY, _EMPTY, _EMPTY
+    start = t.ctx_indptr[rows]
+    counts = t.ctx_indptr[rows + 1] - start
+    total = int(counts.sum())
+    entry = np.repeat(np.arange(rows.size), counts)
+    offset = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts)
+    return rows[entry], t.ctx_atoms[start[entry] + offset], atoms[entry]
+
+
+def sorted_unique(a: np.ndarray) -> np.ndarray:
+    """np.unique for small int arrays (sort + mask: several times faster than np.unique here)."""
+    if a.size <= 1:
+        return a
+    b = np.sort(a)
+    keep = np.empty(b.size, dtype=bool)
+    keep[0] = True
+    np.not_equal(b[1:], b[:-1], out=keep[1:])
+    return b[keep]
+
+
+def _unique_entries(rows: np.ndarray, atoms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    keep = atoms >= 0
+    code = sorted_unique(rows[keep] * MAX_ATOMS + atoms[keep])
+    return code // MAX_ATOMS, code % MAX_ATOMS
+
+
+def _match_names(seq: Sequence[str], index: Mapping[str, list[tuple[tuple[str, ...], int]]]) -> set[int]:
+    """Objects one of whose names occurs as a contiguous stem sequence in ``seq``."""
+    found: set[int] = set()
+    for i, s in enumerate(seq):
+        for name, obj in index.get(s, ()):
+            if tuple(seq[i:i + len(name)]) == name:
+                found.add(obj)
+    return found
+
+
+@dataclass
+class PhraseParts:
+    """A phrase's training features in factored form (see :meth:`Featurizer.phrase_parts`)."""
+
+    language: int               # id of the phrase's language-atom tuple
+    signatures: np.ndarray      # (n_symbols,) signature id of each row
+    sparse_rows: np.ndarray     # rows of the T_WS / T_CS keys, ascending
+    sparse_keys: np.ndarray
+
+
+def _merge_sorted_runs(rows_a: np.ndarray, vals_a: np.ndarray, rows_b: np.ndarray, vals_b: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """Merge two (rows ascending, values) runs into one, rows ascending, in O(n) (no sort)."""
+    if rows_b.size == 0:
+        return rows_a, vals_a
+    if rows_a.size == 0:
+        return rows_b, vals_b
+    pos_a = np.arange(rows_a.size) + np.searchsorted(rows_b, rows_a, side="left")
+    pos_b = np.arange(rows_b.size) + np.searchsorted(rows_a, rows_b, side="right")
+    rows = np.empty(rows_a.size + rows_b.size, dtype=np.int64)
+    vals = np.empty_like(rows)
+    rows[pos_a], rows[pos_b] = rows_a, rows_b
+    vals[pos_a], vals[pos_b] = vals_a, vals_b
+    return rows, vals
+
+
+class _Interner:
+    """Distinct int arrays numbered densely; ``flat()`` gives them as one CSR-like table."""
+
+    def __init__(self) -> None:
+        self._ids: dict[bytes, int] = {}
+        self._arrays: list[np.ndarray] = []
+
+    def __len__(self) -> int:
+        return len(self._arrays)
+
+    def id(self, atoms: np.ndarray) -> int:
+        atoms = np.ascontiguousarray(atoms, dtype=np.int64)
+        key = atoms.tobytes()
+        i = self._ids.get(key)
+        if i is None:
+            i = self._ids[key] = len(self._arrays)
+            self._arrays.append(atoms)
+        return i
+
+    def atoms(self, i: int) -> np.ndarray:
+        return self._arrays[i]
+
+    def flat(self) -> tuple[np.ndarray, np.ndarray]:
+        sizes = np.array([a.size for a in self._arrays], dtype=np.int64)
+        indptr = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+        flat = np.concatenate(self._arrays) if self._arrays else np.zeros(0, dtype=np.int64)
+        return indptr, flat
+
+
+class Featurizer:
+    """Feature templates of the DCG factor, switched on and off by group.
+
+    ``fit``-time (growing) featurizers number every new atom; after
+    :meth:`freeze_with` they map phrases to the fitted feature columns and
+    ignore atoms and features they never saw.
+    """
+
+    STATE_VERSION = 1
+
+    def __init__(self, groups: Mapping[str, bool] | None = None):
+        self.groups = resolve_groups(groups)
+        self.vocab = AtomVocab()
+        self.index: FeatureIndex | None = None
+        self.known_words: set[str] = set()
+        # Distinct symbol-atom rows ("signatures") and language-atom tuples seen while fitting:
+        # training rows are identified by (language, signature, sparse part, label).
+        self.signatures = _Interner()
+        self.languages = _Interner()
+        self._token = uuid.uuid4().hex     # tells this featurizer's cached tables from others'
+
+    # --- state -----------------------------------------------------------------------
+    @property
+    def fitted(self) -> bool:
+        return self.index is not None
+
+    @property
+    def n_features(self) -> int:
+        return len(self.index) if self.index is not None else 0
+
+    def freeze_with(self, keys: np.ndarray) -> "Featurizer":
+        """Fix the vocabulary and the feature columns (``keys`` sorted, unique)."""
+        self.vocab.freeze()
+        self.index = FeatureIndex(keys)
+        # Tables built while growing stay valid: atom ids never change, and
+        # features outside the index are dropped at lookup.
+        return self
+
+    def to_state(self) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+        """(JSON-able metadata, arrays) from which :meth:`from_state` rebuilds it exactly."""
+        if self.index is None:
+            raise ModelError("the featurizer is not fitted")
+        meta = {"version": self.STATE_VERSION, "groups": self.groups, "atoms": self.vocab.atoms[1:],
+                "known_words": sorted(self.known_words)}
+        return meta, {"feature_keys": self.index.keys}
+
+    @classmethod
+    def from_state(cls, meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> "Featurizer":
+        if meta.get("version") != cls.STATE_VERSION:
+            raise ModelError(f"feature state version {meta.get('version')!r} is not "
+                             f"{cls.STATE_VERSION}; retrain the model")
+        f = cls(meta["groups"])
+        f.vocab = AtomVocab(meta["atoms"])
+        f.known_words = set(meta["known_words"])
+        return f.freeze_with(np.asarray(arrays["feature_keys"], dtype=np.int64))
+
+    # --- per space -------------------------------------------------------------------
+    def tables(self, space: SymbolSpace) -> SpaceTables:
+        key = ("features.tables", self._token)
+        t = space.cache.get(key)
+        if t is None:
+            t = build_tables(space, self.vocab, self.groups)
+            t.sym_sig = np.array([self.signatures.id(t.sym_atoms[t.sym_indptr[r]:t.sym_indptr[r + 1]])
+                                  for r in range(t.n)], dtype=np.int64)
+            space.cache[key] = t
+        return t
+
+    # --- per phrase ------------------------------------------------------------------
+    def _language(self, phrase: Phrase) -> tuple[np.ndarray, np.ndarray]:
+        full, context = language_atoms(phrase, self.groups)
+        if not self.vocab.frozen:
+            self.known_words.update(w.text.lower() for w in phrase.words)
+        return self.vocab.ids(full), self.vocab.ids(context)
+
+    def _world_entries(self, phrase: Phrase, t: SpaceTables) -> tuple[np.ndarray, np.ndarray]:
+        """(row, atom) pairs saying the phrase names the row's object (or its type)."""
+        if not self.groups["world_names"]:
+            return _EMPTY, _EMPTY
+        own = [stem(w.text) for w in phrase.words]
+        if not own:
+            return _EMPTY, _EMPTY
+        named = _match_names(own, t.name_index)
+        subtree = _match_names([stem(w) for w in phrase.tokens()], t.name_index) - named
+        parts = {o for s in own for o in t.part_index.get(s, ())} - named
+        typed = {o for s in own for o in t.type_index.get(s, ())}
+        rows: list[np.ndarray] = []
+        atoms: list[np.ndarray] = []
+        for kind, objs in zip(_WORLD_KINDS, (named, subtree, parts, typed)):
+            if not objs:
+                continue
+            role_atoms = self._entry_atoms(t, kind)
+            sel = np.concatenate([np.arange(t.obj_indptr[o], t.obj_indptr[o + 1]) for o in sorted(objs)])
+            rows.append(t.obj_entry_row[sel])
+            atoms.append(role_atoms[sel])
+        type_rows = [r for s in own for r in t.type_value_rows.get(s, ())]
+        if type_rows:
+            rows.append(np.array(type_rows, dtype=np.int64))
+            atoms.append(np.full(len(type_rows), t.atom(self.vocab, "typeval"), dtype=np.int64))
+        if not rows:
+            return _EMPTY, _EMPTY
+        return _unique_entries(np.concatenate(rows), np.concatenate(atoms))
+
+    def _entry_atoms(self, t: SpaceTables, kind: str) -> np.ndarray:
+        """Atom ids ``<kind>:<role>`` for every (object, row, role) entry of the space."""
+        key = ("entry_atoms", kind)
+        cached = t.child_cache.get(key)  # type: ignore[call-overload]
+        if cached is None:
+            cached = np.array([t.atom(self.vocab, f"{kind}:{role}") for role in t.obj_entry_role],
+                              dtype=np.int64)
+            t.child_cache[key] = cached  # type: ignore[index]
+        return cached
+
+    def _child_entries(self, t: SpaceTables, g: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """What a child grounding symbol ``g`` (a row of the space) says about candidate rows:
+        (rows, atoms) pairs, and ``coverage`` codes row * 64 + position of each candidate
+        object argument whose object ``g`` also names (for the ``cover:`` atoms)."""
+        cached = t.child_cache.get(g)
+        if cached is not None:
+            return cached
+        sym = t.space.symbols[g]
+        world = t.space.world
+        vocab = self.vocab
+        rows: list[int] = []
+        atoms: list[int] = []
+        coverage: list[int] = []
+        values = list(flat_values(sym, world))
+        if self.groups["children"]:
+            rows.append(g)
+            atoms.append(t.atom(vocab, "same"))
+            attrs = [f"{p}={v}" for p, v, is_obj in values if not is_obj]
+            for path, value, value_is_obj in values:
+                for r, role, pos, is_obj in t.value_rows.get(value, ()):
+                    base = f"sh:{sym.cls}.{path}>{role}"
+                    rows.append(r)
+                    atoms.append(t.atom(vocab, base))
+                    for a in attrs:
+                        if a != f"{path}={value}":
+                            rows.append(r)
+                            atoms.append(t.atom(vocab, f"{base}|{a}"))
+                    if is_obj and value_is_obj:
+                        coverage.append(r * _MAX_POSITIONS + min(pos, _MAX_POSITIONS - 1))
+        out_rows = [np.array(rows, dtype=np.int64)]
+        out_atoms = [np.array(atoms, dtype=np.int64)]
+        rel = t.relations
+        relations = [rel.relation_index(v) for _, v, is_obj in values if not is_obj]
+        relations = [r for r in relations if r >= 0]
+        refs = [t.object_index[v] for _, v, is_obj in values if is_obj]
+        has_object = t.row_object >= 0
+        cand_rows = np.flatnonzero(has_object)
+        cand_obj = t.row_object[has_object]
+        for y in refs if relations else ():
+            for r in relations:
+                group, prefix = ("geometry", "geo") if rel.geometric[r] else ("containment", "topo")
+                if not self.groups[group]:
+                    continue
+                for name, table in (("holds", rel.holds[r]), ("best", rel.best[r])):
+                    hit = cand_rows[table[cand_obj, y]]
+                    out_rows.append(hit)
+                    out_atoms.append(np.full(hit.size, t.atom(vocab, f"{prefix}:{name}"), dtype=np.int64))
+            if self.groups["geometry"]:
+                for name, table in (("nearest", rel.nearest), ("farthest", rel.farthest)):
+                    hit = cand_rows[table[cand_obj, y]]
+                    out_rows.append(hit)
+                    out_atoms.append(np.full(hit.size, t.atom(vocab, f"geo:{name}"), dtype=np.int64))
+        result = (np.concatenate(out_rows), np.concatenate(out_atoms), np.array(coverage, dtype=np.int64))
+        if vocab.frozen or not (result[1] < 0).any():
+            t.child_cache[g] = result
+        return result
+
+    def _context_entries(self, t: SpaceTables, context: ChildContext) -> tuple[np.ndarray, np.ndarray]:
+        """Unique (row, atom) pairs of one child context."""
+        parts = [self._child_entries(t, g) for child in context for g in child]
+        if not parts:
+            return _EMPTY, _EMPTY
+        rows = [p[0] for p in parts]
+        atoms = [p[1] for p in parts]
+        cov_rows, cov_atoms = self._coverage_entries(t, parts)
+        rows.append(cov_rows)
+        atoms.append(cov_atoms)
+        return _unique_entries(np.concatenate(rows), np.concatenate(atoms))
+
+    def _coverage_entries(self, t: SpaceTables, parts: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]]
+                          ) -> tuple[np.ndarray, np.ndarray]:
+        """cover:all -- every object argument of the candidate is named by some child
+        grounding (connected(harmony,jem) from "node 2 and jem"); cover:part -- some are."""
+        if not self.groups["children"] or not parts:
+            return _EMPTY, _EMPTY
+        codes = sorted_unique(np.concatenate([p[2] for p in parts]))
+        if not codes.size:
+            return _EMPTY, _EMPTY
+        covered = codes // _MAX_POSITIONS          # sorted, since codes are
+        starts = np.flatnonzero(np.concatenate(([True], covered[1:] != covered[:-1])))
+        covered_rows = covered[starts]
+        counts = np.diff(np.append(starts, covered.size))
+        full = counts >= t.n_object_values[covered_rows]
+        return covered_rows, np.where(full, t.atom(self.vocab, "cover:all"), t.atom(self.vocab, "cover:part"))
+
+    # --- keys (fitting) ----------------------------------------------------------------
+    def phrase_parts(self, phrase: Phrase, space: SymbolSpace, context: ChildContext) -> PhraseParts:
+        """A phrase's features in factored form (grows the vocabulary while fitting).
+
+        Row j's features are the T_LS keys of (language atoms) x (row j's symbol atoms),
+        which depend only on the phrase's language id and row j's signature id, plus the
+        few rows' sparse T_WS/T_CS keys. Training merges identical rows on this form
+        before materialising any T_LS key.
+        """
+        t = self.tables(space)
+        full, ctx = self._language(phrase)
+        w_rows, w_atoms = self._world_entries(phrase, t)
+        r_w, s, a = _cross(t, w_rows, w_atoms)
+        k_w = pack(T_WS, a, s)
+        c_rows, c_atoms = self._context_entries(t, context)
+        r_c, s, a = _cross(t, c_rows, c_atoms)
+        k_c = pack(T_CS, ctx[None, :], s[:, None], a[:, None]).ravel()
+        rows, keys = _merge_sorted_runs(r_w, k_w, np.repeat(r_c, ctx.size), k_c)
+        return PhraseParts(language=self.languages.id(full), signatures=t.sym_sig,  # type: ignore[arg-type]
+                           sparse_rows=rows, sparse_keys=keys)
+
+    def ls_keys(self, language: int, signature: int) -> np.ndarray:
+        """The T_LS keys of a row with this language id and signature id."""
+        lang = self.languages.atoms(language)
+        return pack(T_LS, lang[:, None], self.signatures.atoms(signature)[None, :]).ravel()
+
+    def phrase_keys(self, phrase: Phrase, space: SymbolSpace,
+                    context: ChildContext) -> tuple[np.ndarray, np.ndarray]:
+        """(rows, packed feature keys) of a phrase in one child context; grows the vocabulary."""
+        parts = self.phrase_parts(phrase, space, context)
+        t = self.tables(space)
+        lang = self.languages.atoms(parts.language)
+        rows = [np.tile(t.sym_row, lang.size), parts.sparse_rows]
+        keys = [pack(T_LS, lang[:, None], t.sym_atoms[None, :]).ravel(), parts.sparse_keys]
+        return np.concatenate(rows), np.concatenate(keys)
+
+    # --- matrices (inference) ------------------------------------------------------------
+    def phrase_base(self, phrase: Phrase, space: SymbolSpace) -> PhraseBase:
+        """Columns of the context-independent features (T_LS, T_WS) of a phrase."""
+        index = self._require_index()
+        t = self.tables(space)
+        full, ctx = self._language(phrase)
+        cols = index.lookup(pack(T_LS, full[:, None], t.uniq_atoms[None, :]))[:, t.sym_local].ravel()
+        rows = np.tile(t.sym_row, full.size)
+        w_rows, w_atoms = self._world_entries(phrase, t)
+        r, s, a = _cross(t, w_rows, w_atoms)
+        rows = np.concatenate([rows, r])
+        cols = np.concatenate([cols, index.lookup(pack(T_WS, a, s))])
+        keep = cols >= 0
+        return PhraseBase(rows[keep], cols[keep], ctx)
+
+    def _cs_codes(self, t: SpaceTables, base: PhraseBase, rows: np.ndarray, atoms: np.ndarray,
+                  shift: np.ndarray | None = None) -> np.ndarray:
+        """Codes row * n_features + column (+ ``shift`` per entry) of the T_CS features
+        of (row, child atom) entries."""
+        index = self._require_index()
+        keep = atoms >= 0
+        r, s, e = _cross(t, rows[keep], np.flatnonzero(keep))
+        ctx = base.context_atoms
+        cols = index.lookup(pack(T_CS, ctx[None, :], s[:, None], atoms[e][:, None])).ravel()
+        codes = np.repeat(r if shift is None else r + shift[e] // len(index), ctx.size) * len(index) + cols
+        return codes[cols >= 0]
+
+    def phrase_rows(self, phrase: Phrase, space: SymbolSpace, contexts: Sequence[ChildContext],
+                    base: PhraseBase | None = None) -> tuple[np.ndarray, np.ndarray, int]:
+        """Nonzeros (rows, columns) of the phrase's feature matrix for several child contexts,
+        stacked: row ``k * len(space) + j`` is symbol j under context k. Returns the row count too.
+
+        The features a child symbol adds depend only on the phrase and that symbol, so they are
+        computed once per phrase and symbol (``base.child_codes``) and shared by every context
+        that contains it; a context's features are the union (binary features) of its symbols'.
+        All contexts are then merged with a few array operations, whatever their number.
+        """
+        base = base if base is not None else self.phrase_base(phrase, space)
+        t = self.tables(space)
+        n = len(space)
+        n_ctx = len(contexts)
+        n_features = self.n_features
+        parts: list[np.ndarray] = []
+        part_ctx: list[int] = []
+        cover: list[np.ndarray] = []
+        cover_ctx: list[int] = []
+        for k, context in enumerate(contexts):
+            for child in context:
+                for g in child:
+                    codes = base.child_codes.get(g)
+                    entry = self._child_entries(t, g)
+                    if codes is None:
+                        codes = base.child_codes[g] = self._cs_codes(t, base, entry[0], entry[1])
+                    parts.append(codes)
+                    part_ctx.append(k)
+                    if entry[2].size:
+                        cover.append(entry[2])
+                        cover_ctx.append(k)
+        if cover and self.groups["children"]:
+            # Coverage (cover:all / cover:part) of all contexts at once: code k*n*64 + row*64 + position.
+            codes = sorted_unique(np.concatenate(cover) + np.repeat(
+                np.array(cover_ctx, dtype=np.int64) * (n * _MAX_POSITIONS), [c.size for c in cover]))
+            covered = codes // _MAX_POSITIONS                      # k * n + row, sorted
+            starts = np.flatnonzero(np.concatenate(([True], covered[1:] != covered[:-1])))
+            covered = covered[starts]
+            counts = np.diff(np.append(starts, codes.size))
+            full = counts >= t.n_object_values[covered % n]
+            atoms = np.where(full, t.atom(self.vocab, "cover:all"), t.atom(self.vocab, "cover:part"))
+            parts.append(self._cs_codes(t, base, covered % n, atoms, (covered // n) * n * n_features))
+            part_ctx.append(0)    # the shift is already in the codes
+        rows = [(base.rows[None, :] + (np.arange(n_ctx, dtype=np.int64) * n)[:, None]).ravel()]
+        cols = [np.tile(base.values, n_ctx)]
+        if parts:
+            shifts = np.repeat(np.array(part_ctx, dtype=np.int64) * (n * n_features), [p.size for p in parts])
+            codes = sorted_unique(np.concatenate(parts) + shifts)
+            rows.append(codes // n_features)
+            cols.append(codes % n_features)
+        return np.concatenate(rows), np.concatenate(cols), n_ctx * n
+
+    def phrase_matrix(self, phrase: Phrase, space: SymbolSpace,
+                      contexts: Sequence[ChildContext], base: PhraseBase | None = None) -> sparse.csr_matrix:
+        """The stacked feature matrix (see :meth:`phrase_rows`) as scipy CSR."""
+        rows, cols, n_rows = self.phrase_rows(phrase, space, contexts, base)
+        return rows_to_csr(rows, cols, n_rows, self.n_features)
+
+    def _require_index(self) -> FeatureIndex:
+        if self.index is None:
+            raise ModelError("the featurizer is not fitted; train a model first")
+        return self.index
+
+
+def rows_to_csr(rows: np.ndarray, cols: np.ndarray, n_rows: int, n_cols: int) -> sparse.csr_matrix:
+    """A binary CSR matrix from (row, column) pairs that are already unique."""
+    order = np.argsort(rows, kind="stable")
+    indptr = np.zeros(n_rows + 1, dtype=np.int64)
+    np.cumsum(np.bincount(rows, minlength=n_rows), out=indptr[1:])
+    indices = cols[order].astype(np.int32 if n_cols < 2**31 else np.int64)
+    return sparse.csr_matrix((np.ones(indices.size), indices, indptr), shape=(n_rows, n_cols))

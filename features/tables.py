@@ -1,0 +1,178 @@
+"""Per-space tables: everything about a symbol space that does not depend on the phrase.
+
+Built once per (featurizer, space) and kept in :attr:`dcg.space.SymbolSpace.cache`,
+so grounding an utterance costs only the phrase-dependent array operations.
+
+Symbols are read generically: class name, positional arguments (named by the
+class's roles when it is registered in :data:`dcg.symbols.SYMBOL_CLASSES`,
+``arg0``, ``arg1``... otherwise), keyword attributes and nested symbols (their
+values get a dotted path such as ``arg1:object.arg0``). A string value is an
+*object* when its role is ``object``/``place`` of a registered class, or, for
+unregistered classes (h2sl's), when it is the id of a world object.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterator, Mapping
+
+import numpy as np
+
+from dcg.space import CONTAINER_TYPES, SymbolSpace
+from dcg.symbols import SYMBOL_CLASSES, Symbol
+from dcg.world import World
+
+from .geometry import RelationTables, relation_tables
+from .templates import FUNCTION_WORDS, stems
+from .vocab import AtomVocab
+
+OBJECT_ROLES = frozenset({"object", "place"})
+
+
+def flat_values(sym: Symbol, world: World, prefix: str = "") -> Iterator[tuple[str, str, bool]]:
+    """(role path, string value, is an object id) for every value, nested ones included."""
+    registered = sym.cls in SYMBOL_CLASSES
+    for role, value in sym.role_values():
+        path = prefix + role
+        if isinstance(value, Symbol):
+            yield from flat_values(value, world, f"{path}:{value.cls}.")
+        else:
+            is_obj = (role in OBJECT_ROLES) if registered else (value in world)
+            yield path, value, is_obj and value in world
+
+
+def object_kind(world: World, object_id: str) -> str:
+    o = world[object_id]
+    if o.is_capsule:
+        return "capsule"
+    if o.id == world.robot or o.type == "robot":
+        return "robot"
+    if o.type in CONTAINER_TYPES:
+        return "container"
+    return "item"
+
+
+def symbol_atoms(sym: Symbol, world: World, attributes: bool, object_types: bool = True) -> list[str]:
+    """Symbol-side atoms: the class, and per argument its value or (``object_types``) its object's type.
+
+    The context templates (T_WS, T_CS) use the atoms without object types: "a child
+    names the candidate's object" must carry the same weight for a wrench as for a
+    drill, or it would not transfer to object types no training world had.
+    """
+    atoms = [f"cls={sym.cls}"]
+    if attributes:
+        for path, value, is_obj in flat_values(sym, world):
+            if is_obj:
+                # The kind (capsule, robot, container, item) is what transfers to object
+                # types no training world had; the type itself is what words name.
+                atoms.append(f"{sym.cls}|{path}.kind={object_kind(world, value)}")
+                if object_types:
+                    atoms.append(f"{sym.cls}|{path}.type={world[value].type}")
+            else:
+                atoms.append(f"{sym.cls}|{path}={value}")
+    return list(dict.fromkeys(atoms))
+
+
+@dataclass
+class SpaceTables:
+    """Symbol-side arrays of one space under one featurizer's atom vocabulary."""
+
+    space: SymbolSpace
+    # symbol atoms as CSR: row r has atoms sym_atoms[sym_indptr[r]:sym_indptr[r+1]]
+    sym_indptr: np.ndarray
+    sym_atoms: np.ndarray
+    sym_row: np.ndarray          # the row of each entry of sym_atoms
+    uniq_atoms: np.ndarray       # distinct symbol atoms of the space
+    sym_local: np.ndarray        # position of each entry of sym_atoms in uniq_atoms
+    # the same without object-type atoms (crossed with world-name and child atoms)
+    ctx_indptr: np.ndarray
+    ctx_atoms: np.ndarray
+    object_index: dict[str, int]
+    row_object: np.ndarray       # first object argument of each row (index into world.objects), -1: none
+    # (row, role) of every object-valued argument, grouped by object (CSR over objects)
+    obj_indptr: np.ndarray
+    obj_entry_row: np.ndarray
+    obj_entry_role: list[str]
+    name_index: dict[str, list[tuple[tuple[str, ...], int]]]   # first stem -> (name stems, object)
+    part_index: dict[str, set[int]]                            # content stem of a name -> objects
+    type_index: dict[str, set[int]]                            # stem of an object type -> objects
+    type_value_rows: dict[str, list[int]]                      # stem of a type value -> rows (object_type(T))
+    value_rows: dict[str, list[tuple[int, str, int, bool]]]    # value -> (row, role path, position, is object)
+    n_object_values: np.ndarray  # object-valued argument positions of each row
+    relations: RelationTables
+    sym_sig: np.ndarray | None = None   # each row's symbol-atom signature id (the featurizer's)
+    child_cache: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+    atom_cache: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def n(self) -> int:
+        return len(self.space)
+
+    def atom(self, vocab: AtomVocab, name: str) -> int:
+        i = self.atom_cache.get(name)
+        if i is None:
+            i = vocab.id(name)
+            if i >= 0 or vocab.frozen:
+                self.atom_cache[name] = i
+        return i
+
+
+def build_tables(space: SymbolSpace, vocab: AtomVocab, groups: Mapping[str, bool]) -> SpaceTables:
+    world = space.world
+    n = len(space)
+    attributes = groups["symbol_attributes"]
+    rows_atoms: list[np.ndarray] = []
+    ctx_rows_atoms: list[np.ndarray] = []
+    row_object = np.full(n, -1, dtype=np.int64)
+    object_index = {o.id: i for i, o in enumerate(world.objects)}
+    per_object: list[list[tuple[int, str]]] = [[] for _ in world.objects]
+    value_rows: dict[str, list[tuple[int, str, int, bool]]] = {}
+    type_value_rows: dict[str, list[int]] = {}
+    n_object_values = np.zeros(n, dtype=np.int64)
+    for r, sym in enumerate(space.symbols):
+        rows_atoms.append(vocab.ids(symbol_atoms(sym, world, attributes)))
+        ctx_rows_atoms.append(vocab.ids(symbol_atoms(sym, world, attributes, object_types=False)))
+        for k, (path, value, is_obj) in enumerate(flat_values(sym, world)):
+            value_rows.setdefault(value, []).append((r, path, k, is_obj))
+            if is_obj:
+                n_object_values[r] += 1
+                oi = object_index[value]
+                per_object[oi].append((r, path))
+                if row_object[r] < 0:
+                    row_object[r] = oi
+            elif path.endswith("type"):
+                type_value_rows.setdefault(" ".join(stems(value)), []).append(r)
+    counts = np.array([a.size for a in rows_atoms], dtype=np.int64)
+    sym_indptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    sym_atoms = np.concatenate(rows_atoms) if rows_atoms else np.zeros(0, dtype=np.int64)
+    sym_row = np.repeat(np.arange(n, dtype=np.int64), counts)
+    uniq, local = np.unique(sym_atoms, return_inverse=True)
+    ctx_counts = np.array([a.size for a in ctx_rows_atoms], dtype=np.int64)
+    ctx_indptr = np.concatenate([[0], np.cumsum(ctx_counts)]).astype(np.int64)
+    ctx_atoms = np.concatenate(ctx_rows_atoms) if ctx_rows_atoms else np.zeros(0, dtype=np.int64)
+
+    obj_counts = np.array([len(e) for e in per_object], dtype=np.int64)
+    obj_indptr = np.concatenate([[0], np.cumsum(obj_counts)]).astype(np.int64)
+    obj_entry_row = np.array([r for e in per_object for r, _ in e], dtype=np.int64)
+    obj_entry_role = [role for e in per_object for _, role in e]
+
+    name_index: dict[str, list[tuple[tuple[str, ...], int]]] = {}
+    part_index: dict[str, set[int]] = {}
+    type_index: dict[str, set[int]] = {}
+    for i, o in enumerate(world.objects):
+        for name in o.all_names():
+            seq = stems(name)
+            if seq:
+                name_index.setdefault(seq[0], []).append((seq, i))
+                for s in seq:
+                    if s not in FUNCTION_WORDS and len(seq) > 1:
+                        part_index.setdefault(s, set()).add(i)
+        type_index.setdefault(" ".join(stems(o.type)), set()).add(i)
+    return SpaceTables(
+        space=space, sym_indptr=sym_indptr, sym_atoms=sym_atoms, sym_row=sym_row,
+        uniq_atoms=uniq.astype(np.int64), sym_local=local.astype(np.int64).ravel(),
+        ctx_indptr=ctx_indptr, ctx_atoms=ctx_atoms,
+        object_index=object_index, row_object=row_object, obj_indptr=obj_indptr,
+        obj_entry_row=obj_entry_row, obj_entry_role=obj_entry_role, name_index=name_index,
+        part_index=part_index, type_index=type_index, type_value_rows=type_value_rows,
+        value_rows=value_rows, n_object_values=n_object_values, relations=relation_tables(world))

@@ -1,0 +1,118 @@
+"""Feature groups and the atoms they contribute.
+
+Every feature is a conjunction: a *language* atom of the phrase, an atom of
+the candidate *symbol*, and (for the context templates) an atom of the
+*children's groundings or the world* relating the candidate to them. The
+templates (the packed key's first field) are:
+
+=====  ==========================  =============================================
+T_LS   language x symbol           ``s=go`` and ``action|action=navigate``
+T_WS   world-language x symbol     ``name:object`` (the phrase names the
+                                   candidate's object) and ``cls=object``
+T_CS   context-language x symbol   (``L=NP``, ``cls=object``,
+       x child/world               ``geo:holds``): a child grounds
+                                   region(R,Y) and the candidate is R of Y
+=====  ==========================  =============================================
+
+Groups switch atoms on and off (``features.groups.<name>`` in the config); a
+switched-off group's atoms are never generated, so its features do not exist.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Mapping
+
+from nltk.stem.snowball import SnowballStemmer
+
+from dcg.errors import ConfigError
+from dcg.tree import Phrase
+
+T_LS, T_WS, T_CS = 1, 2, 3
+
+#: Feature groups, their default and what they add.
+GROUPS: dict[str, tuple[bool, str]] = {
+    "bias": (True, "a per-symbol-attribute prior whatever the words (language atom '*')"),
+    "words": (True, "the phrase's own words, lower-cased (w=)"),
+    "stems": (True, "the phrase's own words, Snowball-stemmed (s=)"),
+    "word_pairs": (True, "adjacent stemmed word pairs of the phrase (wp=)"),
+    "phrase_label": (True, "the phrase label, e.g. NP (L=)"),
+    "pos_tags": (True, "part-of-speech tags of the phrase's own words (p=)"),
+    "structure": (True, "number of own words and child phrases, child phrase labels"),
+    "symbol_attributes": (True, "symbol-side atoms for each argument (relation, action, object type); "
+                                "off: the symbol class only"),
+    "world_names": (True, "one of the world's names (or type) of the candidate's object appears in the phrase"),
+    "children": (True, "a child's grounding shares a value with the candidate, or is the candidate"),
+    "geometry": (True, "the candidate's object stands in the child's spatial relation to its reference "
+                       "object (positions), or is the nearest/farthest to it"),
+    "containment": (True, "the candidate's object is inside / connected to the child's reference object"),
+}
+
+#: Words too common to identify an object when they are only part of its name.
+FUNCTION_WORDS = frozenset({
+    "the", "a", "an", "of", "to", "in", "on", "at", "and", "or", "is", "are", "be", "it", "this",
+    "that", "there", "here", "from", "with", "by", "for", "into", "onto", "up", "me", "you",
+})
+
+
+@lru_cache(maxsize=None)
+def _stemmer() -> SnowballStemmer:
+    return SnowballStemmer("english")
+
+
+@lru_cache(maxsize=65536)
+def stem(word: str) -> str:
+    """Snowball stem of a lower-cased word (no downloaded data needed)."""
+    return _stemmer().stem(word.lower())
+
+
+def stems(text: str) -> tuple[str, ...]:
+    return tuple(stem(t) for t in text.lower().replace("_", " ").split())
+
+
+def resolve_groups(groups: Mapping[str, bool] | None) -> dict[str, bool]:
+    """All groups with their defaults, overridden by ``groups``; unknown names fail."""
+    out = {name: default for name, (default, _) in GROUPS.items()}
+    for name, on in (groups or {}).items():
+        if name not in GROUPS:
+            raise ConfigError(f"features.groups: unknown feature group {name!r}; "
+                              f"known groups: {sorted(GROUPS)}")
+        if not isinstance(on, bool):
+            raise ConfigError(f"features.groups.{name}: must be true or false, got {on!r}")
+        out[name] = on
+    return out
+
+
+def language_atoms(phrase: Phrase, groups: Mapping[str, bool]) -> tuple[list[str], list[str]]:
+    """(atoms crossed with every symbol atom, atoms crossed with child/world atoms).
+
+    Only the phrase's own words count: in the DCG a phrase's sub-phrases speak
+    through their groundings, which the context templates see.
+    """
+    own = phrase.words
+    lower = [w.text.lower() for w in own]
+    stemmed = [stem(w) for w in lower]
+    full: list[str] = []
+    if groups["bias"]:
+        full.append("*")
+    if groups["words"]:
+        full += [f"w={w}" for w in lower]
+    if groups["stems"]:
+        full += [f"s={s}" for s in stemmed]
+    if groups["word_pairs"]:
+        full += [f"wp={a}_{b}" for a, b in zip(stemmed, stemmed[1:])]
+    if groups["phrase_label"]:
+        full.append(f"L={phrase.label}")
+    if groups["pos_tags"]:
+        full += [f"p={w.pos}" for w in own]
+    if groups["structure"]:
+        kids = phrase.phrases
+        full.append(f"nw={min(len(own), 4)}")
+        full.append(f"nk={min(len(kids), 3)}")
+        full += [f"cl={k.label}" for k in kids]
+    context = ["*"]
+    if groups["phrase_label"]:
+        context.append(f"L={phrase.label}")
+    if groups["stems"]:
+        context += [f"s={s}" for s in stemmed]
+    return list(dict.fromkeys(full)), list(dict.fromkeys(context))

@@ -1,0 +1,76 @@
+"""``dcg chat --model DIR --world WORLD``: the paper's chat interface in the terminal.
+
+The operator types; the robot answers: it acknowledges declarations, says what
+it will do for a command, flies it in the simulator and reports the outcome,
+explains failures and asks its repair questions, and takes yes/no answers.
+When standard input is not a terminal it reads one utterance per line, so
+scripts and tests can drive it; ``--json`` prints one JSON object per reply.
+World changes persist for the session; ``--save-world FILE`` writes the final
+world model (atomically) when the session ends.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("chat", help="talk to the robot: commands, declarations, repair questions",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--model", required=True, help="model directory written by `dcg train`")
+    p.add_argument("--world", required=True, help="world YAML file or name in configs/worlds")
+    p.add_argument("--json", action="store_true", help="one JSON object per reply")
+    p.add_argument("--save-world", metavar="FILE", help="write the world model here when the session ends")
+    p.add_argument("--run-dir", metavar="DIR", help="keep specs and mission results here")
+    p.add_argument("--no-sim", action="store_true", help="plan but do not fly missions in the simulator")
+    p.add_argument("--flight-mode", default="nominal", choices=["nominal", "quiet", "difficult", "precision"])
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import json
+    import sys
+
+    from dcg.world import resolve_world
+    from pipeline.session import Session, SimulationOptions
+    from train.grounder import Grounder
+
+    grounder = Grounder.load(args.model)
+    world = resolve_world(args.world)
+    session = Session(grounder, world, run_dir=args.run_dir,
+                      simulation=SimulationOptions(enabled=not args.no_sim, flight_mode=args.flight_mode))
+    interactive = sys.stdin.isatty() and not args.json
+
+    def emit(turn) -> None:
+        if args.json:
+            print(json.dumps(turn.to_json()), flush=True)
+        else:
+            print(f"astrobee> {turn.reply}", flush=True)
+
+    if interactive:
+        print(f"Astrobee in {world.robot_capsule or 'an unknown place'} ({world.name}). "
+              "Type a command or a fact; Ctrl-D to end.")
+    try:
+        while True:
+            if interactive:
+                try:
+                    line = input("you> ")
+                except EOFError:
+                    print()
+                    break
+            else:
+                line = sys.stdin.readline()
+                if not line:
+                    break
+            line = line.strip()
+            if not line or line.startswith("#"):
+                continue
+            if line.lower() in {"quit", "exit", "bye"}:
+                break
+            emit(session.handle(line))
+    finally:
+        if args.save_world:
+            session.world.save(args.save_world)
+            if not args.json:
+                print(f"world saved to {args.save_world}", file=sys.stderr)
+    return 0

@@ -1,0 +1,73 @@
+"""``dcg ground --model DIR --world WORLD [--json] UTTERANCE | --input FILE | --tree TREE``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("ground", help="ground utterances or phrase trees in a world with a trained model",
+                       description="Ground an utterance (parsed by the model's parser), each line of a "
+                                   "file, or a bracketed phrase tree, and print the root symbols, their "
+                                   "kind, every phrase's groundings and the time taken.")
+    p.add_argument("utterance", nargs="*", help="the utterance (words; quote it or not)")
+    p.add_argument("--model", required=True, help="model directory written by `dcg train`")
+    p.add_argument("--world", required=True, help="a world YAML file or the name of one in configs/worlds")
+    p.add_argument("--input", help="a file with one utterance per line ('-' for stdin)")
+    p.add_argument("--tree", action="append", default=[], help="a bracketed phrase tree, e.g. "
+                   "'(VP (VB go) (PP (TO to) (NP (DT the) (NN jem))))' (repeatable)")
+    p.add_argument("--beam", type=int, default=None, help="beam width (default: the model's)")
+    p.add_argument("--json", action="store_true", help="one JSON object per utterance")
+    p.set_defaults(func=run)
+
+
+def _print_text(g) -> None:
+    head = f"{g.utterance!r}: {g.kind}"
+    print(f"{head}  ({g.latency_ms:.3f} ms, log p {g.score:.3f})")
+    print("  root: " + (" ".join(s.text for s in g.root) or "{}"))
+    if g.reason:
+        print(f"  reason: {g.reason}")
+    for p in g.phrases:
+        syms = " ".join(f"{s.text}:{pr:.3f}" for s, pr in zip(p.symbols, p.probabilities)) or "{}"
+        print(f"  ({p.label} {' '.join(p.words)})  {syms}")
+
+
+def run(args: argparse.Namespace) -> int:
+    from dcg.errors import DCGError
+    from dcg.tree import parse_tree
+    from dcg.world import resolve_world
+    from train import Grounder
+
+    grounder = Grounder.load(args.model)
+    if args.beam is not None:
+        if args.beam < 1:
+            raise DCGError("--beam must be at least 1")
+        grounder.beam_width = args.beam
+    world = resolve_world(args.world)
+    jobs: list[tuple[str, str]] = []         # (kind of input, text)
+    jobs += [("tree", t) for t in args.tree]
+    if args.input:
+        fh = sys.stdin if args.input == "-" else open(args.input, encoding="utf-8")
+        try:
+            jobs += [("text", line.rstrip("\n")) for line in fh if line.strip()]
+        except OSError as e:
+            raise DCGError(f"{args.input}: cannot read: {e}") from None
+        finally:
+            if fh is not sys.stdin:
+                fh.close()
+    if args.utterance:
+        jobs.append(("text", " ".join(args.utterance)))
+    if not jobs:
+        jobs.append(("text", ""))   # an empty utterance gets an 'unknown' answer, not a usage error
+    for kind, text in jobs:
+        if kind == "tree":
+            g = grounder.ground_tree(parse_tree(text), world)
+        else:
+            g = grounder.ground(text, world)
+        if args.json:
+            print(json.dumps(g.to_json()))
+        else:
+            _print_text(g)
+    return 0

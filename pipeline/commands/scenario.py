@@ -1,0 +1,55 @@
+"""``dcg scenario CONFIG [--json]``: end-to-end scenarios or a generated suite."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("scenario", help="run end-to-end scenarios: words -> grounding -> GR(1) -> flight",
+                       description="Run the scenarios of a scenario file (configs/scenarios/paper.yaml: the "
+                                   "paper's three demonstrations) or a generated suite "
+                                   "(configs/scenarios/suite.yaml), logged to mlflow.")
+    p.add_argument("config", help="scenario YAML file")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a config key, e.g. --set simulation.flight_mode=difficult")
+    p.add_argument("--json", action="store_true", help="print JSON (one object per scenario)")
+    p.add_argument("--no-mlflow", action="store_true", help="do not log to mlflow")
+    p.add_argument("--dialogue", action="store_true", help="also print each scenario's dialogue")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import sys
+
+    from pipeline.scenario import format_dialogue, format_table, load_scenario_config, run_scenario_file
+
+    cfg = load_scenario_config(args.config, args.overrides)
+    log = (lambda s: print(s, file=sys.stderr)) if args.json else print
+    if cfg["suite"]:
+        from pipeline.suite import format_suite_report, run_suite_file
+
+        report = run_suite_file(cfg, use_mlflow=not args.no_mlflow, log=log, progress=not args.json)
+        if args.json:
+            print(json.dumps(report, indent=2))
+        else:
+            print(format_suite_report(report))
+        return 0 if report["false_successes"] == 0 else 1
+    results = run_scenario_file(cfg, use_mlflow=not args.no_mlflow, log=log)
+    if args.json:
+        for r in results:
+            print(json.dumps(r.to_json()))
+    else:
+        if args.dialogue:
+            for r in results:
+                print(format_dialogue(r))
+                print()
+        print(format_table(results))
+    failed = [r.name for r in results if r.as_expected is False]
+    if failed:
+        for r in results:
+            for m in r.mismatches:
+                print(f"{r.name}: {m}", file=sys.stderr)
+        return 1
+    return 0

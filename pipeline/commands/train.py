@@ -1,0 +1,70 @@
+"""``dcg train [CONFIG] [--set key=value ...]``: fit a grounder and write its model directory."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("train", help="train the DCG factor model and write a model directory",
+                       description="Train the DCG grounding model from a training config "
+                                   "(default configs/default.yaml) and write it to output_dir.")
+    p.add_argument("config", nargs="?", default=None, help="training config YAML (default: configs/default.yaml)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a config key, e.g. --set model.C=1.0 (repeatable)")
+    p.add_argument("--no-mlflow", action="store_true", help="do not log the run to mlflow")
+    p.add_argument("--quiet", action="store_true", help="print only the model directory")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import time
+    from pathlib import Path
+
+    from dcg.corpus import load_corpus
+    from train.config import load_train_config, resolve_path
+    from train.fit import select_examples, train_grounder, training_accuracy
+
+    cfg = load_train_config(args.config, args.overrides)
+    say = (lambda s: None) if args.quiet else print
+    corpus = load_corpus(resolve_path(cfg["corpus"]["path"]))
+    examples = select_examples(corpus, cfg["corpus"]["train_splits"], cfg["corpus"], cfg["seed"],
+                               cfg["corpus"]["train_fraction"])
+    out = Path(cfg["output_dir"])
+
+    def body() -> dict:
+        t0 = time.perf_counter()
+        grounder, report = train_grounder(cfg, corpus, examples, log=say)
+        acc, n_acc = training_accuracy(grounder, examples, cfg["evaluation"]["train_accuracy_limit"], cfg["seed"])
+        grounder.metadata["train_root_accuracy"] = acc
+        grounder.save(out)
+        metrics = {"train_time_s": report.train_s, "featurize_time_s": report.featurize_s,
+                   "fit_time_s": report.fit_s, "n_examples": report.n_examples, "n_phrases": report.n_phrases,
+                   "n_rows": report.n_rows, "n_unique_rows": report.n_unique_rows,
+                   "n_features": report.n_features, "train_root_accuracy": acc,
+                   "train_accuracy_examples": n_acc, "total_time_s": time.perf_counter() - t0}
+        return {"report": report, "metrics": metrics}
+
+    if args.no_mlflow:
+        result = body()
+    else:
+        from pipeline import tracking
+
+        with tracking.run(cfg["mlflow"]["experiment"], run_name=f"train:{out.name}",
+                          tracking_uri=cfg["mlflow"]["tracking_uri"], tags={"command": "train"}):
+            tracking.log_config(cfg)
+            result = body()
+            import mlflow
+
+            mlflow.log_metrics({k: float(v) for k, v in result["metrics"].items()})
+            mlflow.set_tag("corpus_hash", result["report"].corpus_hash)
+            tracking.log_dir(out, artifact_path="model")
+    m = result["metrics"]
+    if args.quiet:
+        print(out)
+        return 0
+    print(f"trained on {m['n_examples']} examples ({m['n_phrases']} phrases, {m['n_unique_rows']} distinct "
+          f"rows of {m['n_rows']}), {m['n_features']} features, in {m['train_time_s']:.2f}s")
+    print(f"train root accuracy {m['train_root_accuracy']:.3f} on {m['train_accuracy_examples']} examples")
+    print(f"model written to {out}")
+    return 0

@@ -1,0 +1,152 @@
+"""Where trials run: in-process, on local worker processes, or on a Ray cluster.
+
+A backend takes the pending trials and the trial function and yields one
+:class:`~pipeline.experiments.results.TrialResult` per trial, in completion
+order. Workers only compute: they return results to the driver, which alone
+writes to mlflow and to ``trials.jsonl`` (one writer, so no store contention
+and no half-written records from a dying worker).
+
+* ``serial``: in the driver's process (``--workers 1``).
+* ``local``: a ``concurrent.futures.ProcessPoolExecutor`` with ``workers``
+  processes, started with ``spawn`` (the driver holds sqlite/mlflow state and
+  threads that ``fork`` would copy).
+* ``ray``: ``ray.init(address=...)`` joins a running cluster; with no address,
+  a local instance with ``workers`` CPUs is started (or the one already
+  initialised in this process is reused). Each trial is a task of 1 CPU with no
+  retries (a failure is recorded, not hidden). Workers of a remote cluster must
+  have this package installed.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from typing import Iterator, Protocol, Sequence
+
+from dcg.errors import DCGError
+
+from .results import TrialFunction, TrialResult, execute_trial
+from .spec import Trial
+
+BACKENDS = ("local", "ray")
+
+
+class Backend(Protocol):
+    """Runs trials somewhere and yields their results as they complete."""
+
+    name: str
+
+    def run(self, trials: Sequence[Trial], fn: TrialFunction) -> Iterator[TrialResult]: ...
+
+    def describe(self) -> str: ...
+
+
+@dataclass
+class SerialBackend:
+    """Trials one after another in this process."""
+
+    name: str = "serial"
+
+    def run(self, trials: Sequence[Trial], fn: TrialFunction) -> Iterator[TrialResult]:
+        for t in trials:
+            yield execute_trial(fn, t)
+
+    def describe(self) -> str:
+        return "serial (in-process)"
+
+
+@dataclass
+class LocalBackend:
+    """Trials in parallel on ``workers`` local processes."""
+
+    workers: int = 2
+    name: str = "local"
+
+    def run(self, trials: Sequence[Trial], fn: TrialFunction) -> Iterator[TrialResult]:
+        if not trials:
+            return
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=min(self.workers, len(trials)), mp_context=ctx) as pool:
+            pending: dict[Future, Trial] = {pool.submit(execute_trial, fn, t): t for t in trials}
+            try:
+                while pending:
+                    done, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+                    for fut in done:
+                        trial = pending.pop(fut)
+                        try:
+                            yield fut.result()
+                        except Exception as e:  # noqa: BLE001 - the worker died or could not unpickle
+                            yield TrialResult.failure(trial, f"worker process failed: {type(e).__name__}: {e}")
+            finally:
+                for fut in pending:
+                    fut.cancel()
+
+    def describe(self) -> str:
+        return f"local ({self.workers} worker processes)"
+
+
+@dataclass
+class RayBackend:
+    """Trials as Ray tasks on a cluster (``address``) or a local Ray instance."""
+
+    address: str | None = None
+    workers: int = 2
+    name: str = "ray"
+
+    def _init(self):
+        try:
+            import ray
+        except ImportError:
+            raise DCGError("--backend ray needs Ray: pip install 'ray>=2.9' "
+                           "(or pip install -e '.[ray]')") from None
+        if not ray.is_initialized():
+            if self.address:
+                ray.init(address=self.address, include_dashboard=False, log_to_driver=False)
+            else:
+                ray.init(num_cpus=self.workers, include_dashboard=False, log_to_driver=False)
+        return ray
+
+    def run(self, trials: Sequence[Trial], fn: TrialFunction) -> Iterator[TrialResult]:
+        if not trials:
+            return
+        ray = self._init()
+        task = ray.remote(num_cpus=1, max_retries=0)(execute_trial)
+        fn_ref = ray.put(fn)
+        pending = {task.remote(fn_ref, t): t for t in trials}
+        try:
+            while pending:
+                done, _ = ray.wait(list(pending), num_returns=1)
+                for ref in done:
+                    trial = pending.pop(ref)
+                    try:
+                        yield ray.get(ref)
+                    except Exception as e:  # noqa: BLE001 - worker crash, unpickling, node loss
+                        yield TrialResult.failure(trial, _ray_error(e), str(e))
+        finally:
+            for ref in pending:
+                ray.cancel(ref, force=True)
+
+    def describe(self) -> str:
+        return f"ray ({self.address or 'local instance'})"
+
+
+def _ray_error(e: BaseException) -> str:
+    """One line for a Ray task failure: the underlying cause, not Ray's banner."""
+    cause = getattr(e, "cause", None) or e
+    lines = [ln.strip() for ln in str(cause).strip().splitlines() if ln.strip()]
+    last = lines[-1] if lines else ""
+    return f"ray task failed: {type(cause).__name__}: {last}"[:2000]
+
+
+def make_backend(name: str, workers: int = 1, address: str | None = None) -> Backend:
+    """The backend for ``--backend NAME --workers N [--address ...]``."""
+    if workers < 1:
+        raise DCGError(f"--workers must be at least 1, got {workers}")
+    if name == "ray":
+        return RayBackend(address=address, workers=workers)
+    if address:
+        raise DCGError("--address is for --backend ray")
+    if name == "local":
+        return SerialBackend() if workers == 1 else LocalBackend(workers=workers)
+    raise DCGError(f"unknown backend {name!r}; choose one of {list(BACKENDS)}")

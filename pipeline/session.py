@@ -1,0 +1,190 @@
+"""One operator session: typed words -> grounding -> state controller -> flown mission.
+
+This is the paper's Fig. 2 end to end, shared by ``dcg chat`` and ``dcg
+scenario``::
+
+    utterance --Grounder--> Grounding --StateController--> Reply
+        (plan) --executive + simulator--> MissionResult --> world update
+
+A :class:`Session` keeps the world model, the pending repair question and
+the simulated robot between turns; each :meth:`Session.handle` returns a
+:class:`Turn` with the reply in words, what was grounded, whether the spec was
+realizable, whether the task succeeded (judged on the simulator's true state),
+the path flown and the time of every stage.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from dcg.world import World
+
+from .executive import ExecutiveConfig, MissionResult, run_mission
+from .sim.geometry import Station, load_station
+from .sim.simulator import Simulator
+from .specwriter import display_name
+from .state_controller import PLAN, QUESTION, StateController
+
+_YES = {"yes", "y", "yeah", "yep", "yes it is", "correct", "affirmative", "it is", "right", "true",
+        "yes they are", "they are", "sure"}
+_NO = {"no", "n", "nope", "no it is not", "no it isn't", "negative", "it is not", "false", "wrong",
+       "no they are not", "not"}
+
+
+def yes_or_no(text: str) -> bool | None:
+    """True for yes, False for no, None when the words are not an answer."""
+    words = " ".join(re.sub(r"[^a-z' ]", " ", text.lower()).split())
+    if words in _YES:
+        return True
+    if words in _NO:
+        return False
+    return None
+
+
+@dataclass
+class Turn:
+    """One input and everything that came of it."""
+
+    utterance: str
+    kind: str                      # grounding kind, or "answer" for a yes/no
+    symbols: tuple[str, ...]
+    reply: str
+    reply_kind: str
+    realizable: bool | None = None
+    success: bool | None = None
+    path: list[str] = field(default_factory=list)
+    question: str | None = None
+    timings: dict[str, float] = field(default_factory=dict)
+    failure_reason: str | None = None
+    spec_paths: dict[str, str] = field(default_factory=dict)
+    mission: MissionResult | None = field(default=None, repr=False)
+
+    def to_json(self) -> dict[str, Any]:
+        d = {"utterance": self.utterance, "kind": self.kind, "symbols": list(self.symbols),
+             "reply": self.reply, "reply_kind": self.reply_kind, "realizable": self.realizable,
+             "success": self.success, "path": self.path, "question": self.question,
+             "timings": self.timings}
+        if self.failure_reason:
+            d["failure_reason"] = self.failure_reason
+        if self.spec_paths:
+            d["spec_paths"] = self.spec_paths
+        return d
+
+
+@dataclass(frozen=True)
+class SimulationOptions:
+    """How missions are flown: flight mode, faults, station geometry."""
+
+    enabled: bool = True
+    flight_mode: str = "nominal"
+    faults: Mapping[str, Any] | None = None
+    station: Station | None = None
+    max_steps: int | None = None
+    executive: ExecutiveConfig = field(default_factory=ExecutiveConfig)
+
+
+class Session:
+    """A stateful conversation with the robot (see the module docstring)."""
+
+    def __init__(self, grounder: Any, world: World, *, run_dir: str | Path | None = None,
+                 simulation: SimulationOptions | None = None, encoding: str = "onehot",
+                 save_missions: bool = True):
+        self.grounder = grounder
+        self.run_dir = Path(run_dir) if run_dir is not None else None
+        self.simulation = simulation or SimulationOptions()
+        self.controller = StateController(world, run_dir=self.run_dir, encoding=encoding)
+        self.save_missions = save_missions and self.run_dir is not None
+        self.turns: list[Turn] = []
+        self._pose: tuple[tuple[float, ...], tuple[float, ...]] | None = None   # after the last mission
+        self._missions = 0
+
+    @property
+    def world(self) -> World:
+        return self.controller.world
+
+    # --- the loop ----------------------------------------------------------------------
+    def handle(self, utterance: str) -> Turn:
+        t0 = time.perf_counter()
+        answer = yes_or_no(utterance) if self.controller.pending_question is not None else None
+        if answer is not None:
+            reply = self.controller.answer(answer)
+            kind, symbols = "answer", ("yes",) if answer else ("no",)
+        else:
+            grounding = self.grounder.ground(utterance, self.world)
+            reply = self.controller.handle(grounding)
+            kind, symbols = grounding.kind, tuple(s.text for s in grounding.root)
+        turn = Turn(utterance=utterance, kind=kind, symbols=symbols, reply=reply.text,
+                    reply_kind=reply.kind, realizable=reply.realizable,
+                    question=reply.question.text if reply.kind == QUESTION and reply.question else None,
+                    timings=dict(reply.timings),
+                    spec_paths={k: str(v) for k, v in reply.spec_paths.items()})
+        if reply.kind == PLAN and reply.controller is not None:
+            self._fly(reply, turn)
+        turn.timings["wall_ms"] = round((time.perf_counter() - t0) * 1000.0, 3)
+        self.turns.append(turn)
+        return turn
+
+    # --- missions ----------------------------------------------------------------------
+    def _station(self) -> Station:
+        return self.simulation.station or load_station()
+
+    def _simulator(self) -> Simulator | None:
+        """A simulator for the next mission, starting where the last one ended.
+
+        Each mission gets its own simulator (so its trajectory and path are its
+        own); the robot's pose carries over from the previous mission.
+        """
+        station = self._station()
+        world = self.world
+        if any(c not in station.capsules for c in world.capsule_ids):
+            return None
+        objects = {o.id: world.capsule_of(o.id) for o in world.objects
+                   if not o.is_capsule and o.id != world.robot and world.capsule_of(o.id)}
+        if self._pose is not None:
+            position, attitude = self._pose
+            return Simulator(station, mode=self.simulation.flight_mode, faults=self.simulation.faults,
+                             start_position=position, start_attitude=attitude, docked=False, objects=objects)
+        here = world.robot_capsule
+        start = None   # the docked start, when the robot begins in the dock's capsule
+        if here is not None and station.capsule_of(station.dock.start) != here:
+            start = station.centre(here)
+        return Simulator(station, mode=self.simulation.flight_mode, faults=self.simulation.faults,
+                         start_position=start, docked=None if start is None else False, objects=objects)
+
+    def _fly(self, reply: Any, turn: Turn) -> None:
+        if not self.simulation.enabled:
+            return
+        sim = self._simulator()
+        if sim is None:
+            turn.reply += " (I cannot fly this in the simulator: its station has no geometry for these capsules.)"
+            return
+        steps = self.simulation.max_steps or 4 * len(self.world.capsule_ids) + 10
+        result = run_mission(reply.controller, reply.encoding, sim, reply.mission_goal,
+                             max_steps=steps, config=self.simulation.executive)
+        turn.mission = result
+        self._pose = (result.final_state.position, result.final_state.attitude)
+        turn.success = bool(result.success)
+        turn.path = list(result.path)
+        turn.failure_reason = result.failure_reason
+        turn.timings["flight_sim_s"] = round(result.sim_time_s, 3)
+        turn.timings["mission_wall_ms"] = round(result.wall_time_s * 1000.0, 3)
+        final = result.final_state.capsule
+        if final is not None and final in self.world and final != self.world.robot_capsule:
+            self.controller.robot_moved(final)
+        for obj in sorted(result.final_state.holding):
+            if obj in self.world and self.world[obj].inside != self.world.robot:
+                self.controller.set_world(self.world.with_location(obj, self.world.robot))
+        names = " → ".join(display_name(self.world, c) for c in result.path)
+        if result.success:
+            turn.reply += f" Done: I flew {names} in {result.sim_time_s:.0f} s."
+        else:
+            turn.reply += f" I could not finish ({result.failure_reason}); I stopped in " \
+                          f"{display_name(self.world, final) if final in self.world else 'transit'}."
+        if self.save_missions:
+            self._missions += 1
+            result.save(self.run_dir / "missions" / f"{self._missions:03d}")
+

@@ -1,0 +1,511 @@
+"""The state controller's decision loop (the paper's Sec. 3.3, Fig. 2).
+
+A grounded utterance arrives (any object with ``.root``, ``.kind``,
+``.reason`` and ``.latency_ms``, e.g. :class:`train.grounder.Grounding`; a bare
+:class:`~dcg.symbols.Symbol` or a tuple of symbols also works):
+
+* **declarative** (``connected(a,b)``, ``located(o,p)``): update the world
+  model and acknowledge in words; no synthesis. If a command is waiting for a
+  repair, synthesis of that command runs again on the new world.
+* **action** (``action(navigate,c)``, ``action(pickup,o)``): write the GR(1)
+  specification from the world model (:mod:`pipeline.specwriter`), keep it in
+  the run directory, synthesise it (``robotics_init=True, cooperative=True``).
+  Realizable: reply with the plan and the controller. Unrealizable: explain
+  why (:func:`pipeline.repair.diagnose`) and ask a targeted question about
+  the best verified repair; :meth:`StateController.answer` takes the reply.
+
+Decisions on bad input (the world is never changed by a refused input):
+
+* commands about unknown things, navigation to a non-capsule, picking up a
+  capsule or the robot, unknown actions, several commands at once: refused;
+* ``connected(c,c)``, connections of non-capsules or unknown ids: refused;
+* ``located(o,p)`` for an object the world places elsewhere: *asked*, not
+  refused -- objects do move ("I thought the drill was in JEM. Has it moved
+  to Harmony?"); yes moves it, no keeps the world;
+* ``located`` of the robot itself (its capsule comes from its sensors), of a
+  capsule, into something that is neither a capsule nor a container, or
+  making a containment cycle: refused;
+* a declaration the world already holds: acknowledged, nothing changes;
+* new capsules cannot be declared (symbols only name known objects).
+
+Every reply carries its timings in milliseconds: ``grounding_ms`` (from the
+grounding), ``spec_ms`` (writing the specification), ``realizability_ms``
+(parse, BDDs and fixpoint), ``strategy_ms`` (strategy or counterstrategy),
+``synthesis_ms``, ``repair_ms`` (diagnosis, repair search and verification)
+and ``total_ms`` (the whole decision, without grounding).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterable, Mapping, Sequence
+
+from dcg.errors import WorldError
+from dcg.space import is_container
+from dcg.symbols import Symbol
+from dcg.world import World
+
+from .repair import (CONFIRM_MOVE, CONNECTION, LOCATION, OPEN, Diagnosis, Question, Repair,
+                     RepairSession, apply_fact, diagnose, fact_text, oriented, plan_text)
+from .specwriter import (NAVIGATE, ONE_HOT, PICKUP, CommandError, Goal, RobotSpec, display_name,
+                         object_phrase, write_spec)
+
+#: Reply kinds.
+ACKNOWLEDGED = "acknowledged"
+PLAN = "plan"
+QUESTION = "question"
+REFUSED = "refused"
+NOT_UNDERSTOOD = "not_understood"
+CANCELLED = "cancelled"
+UNREALIZABLE = "unrealizable"     # only with repair=False
+INFO = "info"
+
+
+@dataclass
+class Reply:
+    """What the state controller answers to one input."""
+
+    kind: str
+    text: str
+    world_changed: bool = False
+    spec_paths: dict[str, Path] = field(default_factory=dict)
+    realizable: bool | None = None
+    question: Question | None = None
+    timings: dict[str, float] = field(default_factory=dict)
+    symbols: tuple[Symbol, ...] = ()
+    goal: Goal | None = None
+    spec: RobotSpec | None = None
+    controller: Any = None
+    synthesis: Any = field(default=None, repr=False)
+    diagnosis: Diagnosis | None = None
+    repair: Repair | None = None
+    route: tuple[str, ...] = ()
+
+    @property
+    def encoding(self):
+        """The proposition encoding for the executive (None without a spec)."""
+        return self.spec.encoding() if self.spec is not None else None
+
+    @property
+    def mission_goal(self):
+        """The goal in the executive's form (capsule id, or ``{capsule, holding}``)."""
+        return self.spec.mission_goal() if self.spec is not None else None
+
+
+def _ms(seconds: float) -> float:
+    return round(seconds * 1000.0, 4)
+
+
+def _roots(grounding: Any) -> tuple[tuple[Symbol, ...], str | None, str, float | None]:
+    if isinstance(grounding, Symbol):
+        return (grounding,), None, "", None
+    if isinstance(grounding, (tuple, list)):
+        return tuple(grounding), None, "", None
+    root = getattr(grounding, "root", None) or ()
+    if isinstance(root, Symbol):
+        root = (root,)
+    return (tuple(root), getattr(grounding, "kind", None), getattr(grounding, "reason", "") or "",
+            getattr(grounding, "latency_ms", None))
+
+
+@dataclass
+class _Decl:
+    status: str            # "ok" | "known" | "refused" | "ask"
+    text: str
+    changed: bool = False
+    question: Question | None = None
+
+
+class StateController:
+    """The stateful decision loop: ``handle(grounding)``, ``answer(yes)``, ``world``.
+
+    ``run_dir``: specifications are written to ``run_dir/specs`` as
+    ``NNN_<action>_<target>_<encoding>.slugsin`` and ``.structuredslugs``.
+    ``synthesize``: the synthesiser (default :func:`pipeline.synthesis.synthesize`),
+    called as ``synthesize(spec, robotics_init=True, cooperative=True)``.
+    """
+
+    def __init__(self, world: World, *, run_dir: str | Path | None = None, encoding: str = ONE_HOT,
+                 synthesize: Callable[..., Any] | None = None, repair: bool = True,
+                 max_repairs: int = 25, predict_route: bool = True):
+        if synthesize is None:
+            from pipeline.synthesis import synthesize as synthesize
+        self._world = world
+        self.run_dir = Path(run_dir) if run_dir is not None else None
+        self.encoding = encoding
+        self._synthesize = synthesize
+        self.repair_enabled = repair
+        self.max_repairs = max_repairs
+        self.predict_route = predict_route
+        self.history: list[Reply] = []
+        self._session: RepairSession | None = None
+        self._question: Question | None = None
+        self._deferred: Symbol | None = None       # a command waiting for a confirmation
+        self._ruled_out: set[Symbol] = set()       # facts the operator said are false
+        self._n_specs = 0
+
+    # --- state ------------------------------------------------------------------------
+    @property
+    def world(self) -> World:
+        return self._world
+
+    @property
+    def pending_question(self) -> Question | None:
+        return self._question
+
+    @property
+    def pending_goal(self) -> Goal | None:
+        return self._session.goal if self._session else None
+
+    def set_world(self, world: World) -> None:
+        """Replace the world model (e.g. the executive moved the robot)."""
+        self._world = world
+
+    def robot_moved(self, capsule: str) -> None:
+        """The robot is now in ``capsule`` (from the executive)."""
+        self._world = self._world.with_location(self._world.robot, capsule)
+
+    # --- the loop -----------------------------------------------------------------------
+    def handle(self, grounding: Any) -> Reply:
+        """Act on a grounded utterance (see the module docstring)."""
+        t0 = time.perf_counter()
+        root, kind, reason, latency = _roots(grounding)
+        timings: dict[str, float] = {}
+        if latency is not None:
+            timings["grounding_ms"] = float(latency)
+        reply = self._handle(root, kind, reason, timings)
+        reply.symbols = root
+        reply.timings = {**timings, **reply.timings}
+        reply.timings["total_ms"] = _ms(time.perf_counter() - t0)
+        self.history.append(reply)
+        return reply
+
+    def answer(self, yes: bool) -> Reply:
+        """The operator's yes/no to the pending question."""
+        t0 = time.perf_counter()
+        reply = self._answer(bool(yes))
+        reply.timings["total_ms"] = _ms(time.perf_counter() - t0)
+        self.history.append(reply)
+        return reply
+
+    # --- handling -----------------------------------------------------------------------
+    def _handle(self, root: tuple[Symbol, ...], kind: str | None, reason: str,
+                timings: dict[str, float]) -> Reply:
+        if not root or kind == "unknown":
+            why = f" ({reason})" if reason else ""
+            return self._keep_question(Reply(NOT_UNDERSTOOD, f"Sorry, I did not understand that{why}."))
+        bad = [s for s in root if not isinstance(s, Symbol)]
+        if bad:
+            return self._keep_question(Reply(NOT_UNDERSTOOD, f"Sorry, I cannot use {bad[0]!r}."))
+        decls = [s for s in root if s.is_declarative]
+        acts = [s for s in root if s.is_action]
+        if not decls and not acts:
+            what = ", ".join(str(s) for s in root)
+            return self._keep_question(Reply(
+                NOT_UNDERSTOOD, f"I understood {what}, but that is neither a command nor a fact about "
+                                f"the station."))
+        if len(acts) > 1:
+            return self._keep_question(Reply(
+                REFUSED, "Please give me one command at a time; I did not change anything."))
+        # Check every declaration before changing anything: a refused input leaves the world as it was.
+        world = self._world
+        texts: list[str] = []
+        changed = False
+        for d in decls:
+            r = self._declaration(world, d)
+            if r.status == "refused":
+                return self._keep_question(Reply(REFUSED, r.text))
+            if r.status == "ask":
+                self._question = r.question
+                self._deferred = acts[0] if acts else None
+                prefix = " ".join(texts)
+                if changed:
+                    self._world = world
+                return Reply(QUESTION, (prefix + " " if prefix else "") + r.question.text,
+                             world_changed=changed, question=r.question)
+            texts.append(r.text)
+            if r.changed:
+                world = r.world  # type: ignore[attr-defined]
+                changed = True
+        if changed:
+            self._world = world
+        if self._question is not None and self._question.kind == CONFIRM_MOVE:
+            self._question = None
+        prefix = " ".join(texts)
+        if acts:
+            return self._command(acts[0], prefix, changed, timings)
+        if changed and self._session is not None:
+            return self._replan(prefix, changed, timings)
+        reply = Reply(ACKNOWLEDGED, prefix, world_changed=changed)
+        return self._keep_question(reply)
+
+    def _keep_question(self, reply: Reply) -> Reply:
+        """Remind the operator of a question that is still open."""
+        q = self._question
+        if q is not None and reply.question is None:
+            reply.question = q
+            reply.text += f" I still need to know: {q.text}"
+        return reply
+
+    def _declaration(self, world: World, sym: Symbol) -> _Decl:
+        args = sym.args
+        if any(not isinstance(a, str) for a in args) or len(args) != 2:
+            return _Decl("refused", f"I cannot use the nested declaration {sym}.")
+        unknown = [a for a in args if a not in world]
+        if unknown:
+            return _Decl("refused", f"I don't know anything called {unknown[0].replace('_', ' ')!r}, "
+                                    f"so I did not change my world model.")
+        if sym.cls == "connected":
+            a, b = args
+            if a == b:
+                return _Decl("refused", f"A capsule cannot be connected to itself, so I did not change "
+                                        f"anything about {display_name(world, a)}.")
+            for x in (a, b):
+                if not world[x].is_capsule:
+                    return _Decl("refused", f"{object_phrase(world, x)[:1].upper()}"
+                                            f"{object_phrase(world, x)[1:]} is a {world[x].type}, not a "
+                                            f"capsule; only capsules are connected.")
+            a, b = self._oriented(world, a, b)
+            words = f"{display_name(world, a)} is connected to {display_name(world, b)}"
+            if world.is_connected(a, b):
+                return _Decl("known", f"I already knew that {words}.")
+            try:
+                new = world.with_connection(a, b)
+            except WorldError as e:   # pragma: no cover - checked above
+                return _Decl("refused", f"I cannot accept that: {e}.")
+            self._ruled_out.discard(Symbol.make("connected", a, b))
+            d = _Decl("ok", f"Understood: {words}.", changed=True)
+            d.world = new  # type: ignore[attr-defined]
+            return d
+        if sym.cls == "located":
+            o, p = args
+            if o == world.robot:
+                return _Decl("refused", "I know which capsule I am in from my own sensors, so I did not "
+                                        "change my position.")
+            if world[o].is_capsule:
+                return _Decl("refused", f"{display_name(world, o)} is a capsule; capsules are not inside "
+                                        f"anything.")
+            if o == p:
+                return _Decl("refused", f"{object_phrase(world, o).capitalize()} cannot be inside itself.")
+            if not (world[p].is_capsule or is_container(world, p)):
+                return _Decl("refused", f"{object_phrase(world, p).capitalize()} is neither a capsule "
+                                        f"nor a container, so nothing can be in it.")
+            words = f"{object_phrase(world, o)} is in {object_phrase(world, p)}"
+            current = world[o].inside
+            if current == p:
+                return _Decl("known", f"I already knew that {words}.")
+            try:
+                new = world.with_location(o, p)
+            except WorldError as e:
+                return _Decl("refused", f"I cannot accept that {words}: {e}.")
+            if current is not None:
+                q = Question(CONFIRM_MOVE, f"I thought {object_phrase(world, o)} was in "
+                                           f"{object_phrase(world, current)}. Has it moved to "
+                                           f"{object_phrase(world, p)}?",
+                             Symbol.make("located", o, p))
+                return _Decl("ask", q.text, question=q)
+            self._ruled_out.discard(Symbol.make("located", o, p))
+            d = _Decl("ok", f"Understood: {words}.", changed=True)
+            d.world = new  # type: ignore[attr-defined]
+            return d
+        return _Decl("refused", f"I don't know how to use the fact {sym}.")
+
+    def _oriented(self, world: World, a: str, b: str) -> tuple[str, str]:
+        """Name the side the robot can reach first ("Harmony is connected to Columbus")."""
+        return oriented(world, a, b)
+
+    # --- commands ------------------------------------------------------------------------
+    def _command(self, sym: Symbol, prefix: str, changed: bool, timings: dict[str, float]) -> Reply:
+        try:
+            goal = Goal.from_symbol(sym, self._world)
+        except CommandError as e:
+            return self._keep_question(Reply(REFUSED, _join(prefix, str(e)), world_changed=changed))
+        self._question = None
+        self._session = None
+        return self._plan(goal, prefix, changed, timings)
+
+    def _replan(self, prefix: str, changed: bool, timings: dict[str, float]) -> Reply:
+        goal = self._session.goal
+        try:
+            goal.check(self._world)
+        except CommandError as e:
+            self._session = None
+            self._question = None
+            return Reply(REFUSED, _join(prefix, str(e)), world_changed=changed)
+        return self._plan(goal, prefix, changed, timings)
+
+    def _plan(self, goal: Goal, prefix: str, changed: bool, timings: dict[str, float]) -> Reply:
+        world = self._world
+        t0 = time.perf_counter()
+        spec = write_spec(world, goal, encoding=self.encoding)
+        timings["spec_ms"] = _ms(time.perf_counter() - t0)
+        paths: dict[str, Path] = {}
+        if self.run_dir is not None:
+            self._n_specs += 1
+            stem = f"{self._n_specs:03d}_{goal.slug}_{self.encoding}"
+            paths = spec.write(self.run_dir / "specs", stem)
+        result = self._synthesize(spec.gr1, robotics_init=True, cooperative=True)
+        st = getattr(result, "timings", {}) or {}
+        real = sum(st.get(k, 0.0) for k in ("parse", "build", "realizability"))
+        timings["realizability_ms"] = _ms(real)
+        timings["strategy_ms"] = _ms(st.get("strategy", 0.0))
+        timings["synthesis_ms"] = _ms(st.get("total", real + st.get("strategy", 0.0)))
+        if result.realizable:
+            self._session = None
+            self._question = None
+            route = predicted_route(result.controller, spec, world) if self.predict_route else ()
+            text = _join(prefix, _plan_words(world, goal, route))
+            return Reply(PLAN, text, world_changed=changed, spec_paths=paths, realizable=True,
+                         goal=goal, spec=spec, controller=result.controller, synthesis=result,
+                         route=route)
+        t1 = time.perf_counter()
+        diagnosis = diagnose(world, goal, spec=spec, result=result)
+        if not self.repair_enabled:
+            timings["repair_ms"] = _ms(time.perf_counter() - t1)
+            return Reply(UNREALIZABLE, _join(prefix, diagnosis.text), world_changed=changed,
+                         spec_paths=paths, realizable=False, goal=goal, spec=spec, synthesis=result,
+                         diagnosis=diagnosis)
+        if self._session is None or self._session.goal != goal:
+            self._session = RepairSession(goal, self._verify, excluded=set(self._ruled_out),
+                                          max_repairs=self.max_repairs)
+        q = self._session.next_question(world)
+        timings["repair_ms"] = _ms(time.perf_counter() - t1)
+        self._question = q
+        extra = plan_text(world, goal, q.repair) if q.repair is not None else ""
+        text = _join(prefix, diagnosis.text, extra, q.text)
+        return Reply(QUESTION, text, world_changed=changed, spec_paths=paths, realizable=False,
+                     question=q, goal=goal, spec=spec, synthesis=result, diagnosis=diagnosis,
+                     repair=q.repair)
+
+    def _verify(self, world: World, goal: Goal) -> bool:
+        spec = write_spec(world, goal, encoding=self.encoding)
+        return bool(self._synthesize(spec.gr1, robotics_init=True, cooperative=True).realizable)
+
+    # --- answers ---------------------------------------------------------------------------
+    def _answer(self, yes: bool) -> Reply:
+        q = self._question
+        timings: dict[str, float] = {}
+        if q is None:
+            return Reply(INFO, "I have not asked anything.")
+        if q.kind == CONFIRM_MOVE:
+            self._question = None
+            deferred, self._deferred = self._deferred, None
+            o, p = q.fact.args
+            if yes:
+                self._world = self._world.with_location(o, p)
+                text = f"Understood: {object_phrase(self._world, o)} is now in {object_phrase(self._world, p)}."
+                if deferred is not None:
+                    return self._command(deferred, text, True, timings)
+                if self._session is not None:
+                    return self._replan(text, True, timings)
+                return Reply(ACKNOWLEDGED, text, world_changed=True)
+            cur = self._world[o].inside
+            text = (f"All right, I keep {object_phrase(self._world, o)} in "
+                    f"{object_phrase(self._world, cur)}.")
+            if deferred is not None:
+                return self._command(deferred, text, False, timings)
+            return self._keep_question(Reply(ACKNOWLEDGED, text))
+        if q.kind == OPEN:
+            if yes:
+                return Reply(QUESTION, "Please tell me: " + q.text.split(". ", 1)[-1], question=q)
+            goal = q.goal
+            self._question = None
+            self._session = None
+            return Reply(CANCELLED, f"All right, I will not {goal.describe(self._world)}." if goal
+                         else "All right.")
+        # a targeted repair question
+        session = self._session
+        if yes:
+            order = q.repair.steps[0] if q.repair is not None and q.repair.steps else None
+            text = f"Thank you: {fact_text(self._world, q.fact, order=order)}."
+            try:
+                self._world = apply_fact(self._world, q.fact)
+            except WorldError as e:   # pragma: no cover - candidates are valid by construction
+                return Reply(REFUSED, f"I cannot add that: {e}.")
+            self._ruled_out.discard(q.fact)
+            return self._replan(text, True, timings)
+        self._ruled_out.add(q.fact)
+        if session is None:       # pragma: no cover - a targeted question always has a session
+            self._question = None
+            return Reply(INFO, "All right.")
+        session.rule_out(q.fact)
+        t1 = time.perf_counter()
+        nq = session.next_question(self._world)
+        timings["repair_ms"] = _ms(time.perf_counter() - t1)
+        self._question = nq
+        negated = _negated(self._world, q.fact, q.repair.steps[0] if q.repair and q.repair.steps else None)
+        extra = plan_text(self._world, session.goal, nq.repair) if nq.repair is not None else ""
+        return Reply(QUESTION, _join(f"All right: {negated}.", extra, nq.text), question=nq,
+                     realizable=False, goal=session.goal, repair=nq.repair, timings=timings)
+
+
+def _negated(world: World, fact: Symbol, order: tuple[str, str] | None = None) -> str:
+    if fact.cls == "connected":
+        a, b = order if order is not None and set(order) == set(fact.args) else oriented(world, *fact.args)
+        return f"{display_name(world, a)} is not connected to {display_name(world, b)}"
+    o, p = fact.args
+    return f"{object_phrase(world, o)} is not in {object_phrase(world, p)}"
+
+
+def _join(*parts: str) -> str:
+    return " ".join(p.strip() for p in parts if p and p.strip())
+
+
+def _plan_words(world: World, goal: Goal, route: Sequence[str]) -> str:
+    names = [display_name(world, c) for c in route]
+    if goal.action == NAVIGATE:
+        if route and len(route) == 1 and route[0] == goal.target:
+            return f"I am already in {display_name(world, goal.target)}."
+        via = f" Route: {' → '.join(names)}." if len(names) > 1 else ""
+        return f"I can go to {display_name(world, goal.target)}.{via}"
+    via = f" Route: {' → '.join(names)}." if len(names) > 1 else ""
+    return f"I can {goal.describe(world)}.{via}"
+
+
+def predicted_route(controller: Any, spec: RobotSpec, world: World, max_steps: int | None = None
+                    ) -> tuple[str, ...]:
+    """The capsules the controller visits against the simple environment model.
+
+    The model: the sensed capsule becomes the commanded one at the next step,
+    and a pickup commanded in the object's capsule succeeds. The controller is
+    reset afterwards by whoever runs it (the executive calls ``reset``).
+    """
+    enc = spec.encoding()
+    inputs_for = getattr(enc, "inputs_for", None)
+    if inputs_for is None:        # the executive's OneHotEncoding: build inputs ourselves
+        from .specwriter import PropositionEncoding
+        inputs_for = PropositionEncoding(spec).inputs_for
+    here = world.robot_capsule
+    if here is None or controller is None:
+        return ()
+    holding = {o for o in spec.pickup if world[o].inside == world.robot}
+    steps = max_steps or 2 * len(spec.capsules) + 4
+    route = [here]
+    try:
+        out = controller.reset(inputs_for(here, holding))
+        for _ in range(steps):
+            cmd = enc.command_from_outputs(out)
+            if cmd.pickup is not None and world.capsule_of(cmd.pickup) == here:
+                holding.add(cmd.pickup)
+            if cmd.move_to is not None and cmd.move_to != here:
+                here = cmd.move_to
+                route.append(here)
+            out = controller.step(inputs_for(here, holding))
+            if goal_reached(spec, world, here, holding):
+                nxt = enc.command_from_outputs(out)
+                if nxt.move_to in (None, here) and nxt.pickup is None:
+                    break
+        controller.reset(inputs_for(world.robot_capsule,
+                                    {o for o in spec.pickup if world[o].inside == world.robot}))
+    except Exception:
+        return tuple(route)
+    return tuple(route)
+
+
+def goal_reached(spec: RobotSpec, world: World, capsule: str, holding: Iterable[str]) -> bool:
+    goal = spec.goal
+    if goal.action == NAVIGATE:
+        return capsule == goal.target
+    return capsule == goal.capsule(world) and goal.target in set(holding)

@@ -1,0 +1,481 @@
+"""slugs' ``.structuredslugs`` format: infix formulas and bounded integer variables.
+
+This is a re-implementation of slugs' ``tools/StructuredSlugsParser/compiler.py``
+that produces the same ``.slugsin`` text:
+
+* an integer variable ``x:min...max`` becomes ``b = ceil(log2(max-min+1))``
+  bits ``x@0.min.max, x@1, ..., x@(b-1)`` holding ``x - min`` little-endian;
+* if ``max-min+1`` is not a power of two, the range constraint
+  ``x - min < max-min+1`` is added to ``ENV_INIT``/``SYS_INIT`` (inputs/outputs)
+  and its primed version to ``ENV_TRANS``/``SYS_TRANS``;
+* comparisons ``e1 op e2`` (``= != < <= > >=``) of sums of variables and
+  numerals become a ``$`` memory structure: ripple-carry adders, then a
+  bit-wise comparison (every variable occurrence has its minimum added);
+* lines that already are valid prefix formulas are copied unchanged.
+
+Infix grammar (lowest precedence first; binary operators left-associative)::
+
+    <->   ->   ^   | (also ||, \\/)   & (also &&, /\\)   ! ~ X next (unary)
+    atoms: TRUE FALSE name name' (f) [f]  n1 op n2
+    numbers: n ::= m | m + n ;  m ::= name | name' | numeral | (n)
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from .errors import SpecError
+from .spec import FORMULA_SECTIONS, HEADERS, SECTION_OF_HEADER, GR1Spec, IntegerVariable, check_spec
+
+_WORD = re.compile(r"[a-zA-Z_.'@]+[a-zA-Z0-9_.'@]*")
+_NUM = re.compile(r"[0-9]+")
+_KEYWORDS = {"X", "F", "G", "U", "W", "FALSE", "TRUE", "next"}
+
+
+class _ParseError(Exception):
+    pass
+
+
+def tokenize(text: str, boolean_aps: set[str]) -> list[tuple[str, str]]:
+    """slugs' lexer: ``(kind, text)`` with kinds ``kw boolID numID numeral sym``."""
+    res: list[tuple[str, str]] = []
+    i = 0
+    n = len(text)
+    while i < n:
+        c = text[i]
+        if c.isspace():
+            i += 1
+            continue
+        m = _WORD.match(text, i)
+        if m:
+            w = m.group(0)
+            if w in _KEYWORDS:
+                res.append(("kw", w))
+            elif w in boolean_aps:
+                res.append(("boolID", w))
+            else:
+                res.append(("numID", w))
+            i = m.end()
+            continue
+        m = _NUM.match(text, i)
+        if m:
+            res.append(("numeral", m.group(0)))
+            i = m.end()
+            continue
+        res.append(("sym", c))
+        i += 1
+    return res
+
+
+# Parse trees: ("and", [..]) ("or", [..]) ("xor", [..]) ("imp", a, b) ("iff", a, b)
+# ("not", a) ("next", a) ("var", name) ("const", bool) ("cmp", op, n1, n2)
+# Number trees: ("add", a, b) ("num", int) ("nvar", name)
+
+class _Parser:
+    def __init__(self, tokens: list[tuple[str, str]], integers: set[str] = frozenset()):
+        self.t = tokens
+        self.i = 0
+        self.integers = integers
+
+    def peek(self, k: int = 0) -> tuple[str, str] | None:
+        j = self.i + k
+        return self.t[j] if j < len(self.t) else None
+
+    def sym(self, *chars: str) -> bool:
+        """Consume the symbol sequence ``chars`` if it comes next."""
+        for k, c in enumerate(chars):
+            tok = self.peek(k)
+            if tok is None or tok != ("sym", c):
+                return False
+        self.i += len(chars)
+        return True
+
+    def fail(self, what: str) -> None:
+        tok = self.peek()
+        found = "end of line" if tok is None else repr(tok[1])
+        raise _ParseError(f"expected {what}, found {found}")
+
+    def parse(self):
+        tree = self.biimplication()
+        if self.peek() is not None:
+            self.fail("an operator or end of line")
+        return tree
+
+    def biimplication(self):
+        left = self.implication()
+        while self.sym("<", "-", "-", ">") or self.sym("<", "-", ">"):
+            left = ("iff", left, self.implication())
+        return left
+
+    def implication(self):
+        left = self.xor()
+        while self.sym("-", "-", ">") or self.sym("-", ">"):
+            left = ("imp", left, self.xor())
+        return left
+
+    def xor(self):
+        left = self.disjunction()
+        while self.sym("^"):
+            left = ("xor", left, self.disjunction())
+        return left
+
+    def disjunction(self):
+        left = self.conjunction()
+        while self.sym("|", "|") or self.sym("|") or self.sym("\\", "/"):
+            left = ("or", left, self.conjunction())
+        return left
+
+    def conjunction(self):
+        left = self.unary()
+        while self.sym("&", "&") or self.sym("&") or self.sym("/", "\\"):
+            left = ("and", left, self.unary())
+        return left
+
+    def unary(self):
+        tok = self.peek()
+        if tok is not None:
+            if tok in (("sym", "!"), ("sym", "~")) and self.peek(1) != ("sym", "="):
+                self.i += 1
+                return ("not", self.unary())
+            if tok in (("kw", "X"), ("kw", "next")):
+                self.i += 1
+                return ("next", self.unary())
+            if tok[0] == "kw" and tok[1] in ("F", "G", "U", "W"):
+                raise _ParseError(f"temporal operator {tok[1]!r} is not supported in GR(1) "
+                                  f"formulas (sections already mean [] / []<>)")
+        return self.atom()
+
+    def atom(self):
+        tok = self.peek()
+        if tok is None:
+            self.fail("a formula")
+        if tok == ("kw", "TRUE"):
+            self.i += 1
+            return ("const", True)
+        if tok == ("kw", "FALSE"):
+            self.i += 1
+            return ("const", False)
+        if tok[0] == "boolID":
+            self.i += 1
+            return ("var", tok[1])
+        if tok[0] == "numID" and tok[1].rstrip("'") not in self.integers:
+            raise _ParseError(f"unknown variable {tok[1]}: not declared in [INPUT] or [OUTPUT]")
+        if tok in (("sym", "("), ("sym", "[")) or tok[0] in ("numID", "numeral"):
+            start = self.i
+            try:
+                return self.calculation()
+            except _ParseError as e:
+                if tok[0] in ("numID", "numeral"):
+                    raise e
+                self.i = start
+            close = ")" if tok[1] == "(" else "]"
+            self.i += 1
+            inner = self.biimplication()
+            if not self.sym(close):
+                self.fail(f"'{close}'")
+            return inner
+        self.fail("a variable, TRUE, FALSE or '('")
+
+    _CMP = ((("!", "="), "!="), (("<", "="), "<="), ((">", "="), ">="),
+            (("=",), "="), (("<",), "<"), ((">",), ">"))
+
+    def calculation(self):
+        left = self.number()
+        for chars, op in self._CMP:
+            if op == "<" and self.peek(1) == ("sym", "-"):
+                continue  # '<->' is a bi-implication
+            if self.sym(*chars):
+                return ("cmp", op, left, self.number())
+        self.fail("a comparison operator (= != < <= > >=)")
+
+    def number(self):
+        left = self.atomic_number()
+        if self.sym("+"):
+            return ("add", left, self.number())
+        if self.peek() == ("sym", "-") and self.peek(1) != ("sym", ">") and self.peek(1) != ("sym", "-"):
+            raise _ParseError("subtraction is not supported (as in slugs); move the term to the "
+                              "other side of the comparison")
+        if self.peek() == ("sym", "*"):
+            raise _ParseError("multiplication is not supported")
+        return left
+
+    def atomic_number(self):
+        tok = self.peek()
+        if tok is None:
+            self.fail("a number")
+        if tok[0] == "numeral":
+            self.i += 1
+            return ("num", int(tok[1]))
+        if tok[0] == "numID":
+            self.i += 1
+            return ("nvar", tok[1])
+        if tok == ("sym", "("):
+            self.i += 1
+            inner = self.number()
+            if not self.sym(")"):
+                self.fail("')'")
+            return inner
+        self.fail("an integer variable, numeral or '('")
+
+
+@dataclass
+class _Compiler:
+    """Translation of parse trees to slugs prefix tokens (mirrors slugs' compiler)."""
+
+    integers: dict[str, IntegerVariable]
+
+    def formula(self, tree, primed: bool) -> list[str]:
+        kind = tree[0]
+        if kind in ("and", "or", "xor"):
+            op = {"and": "&", "or": "|", "xor": "^"}[kind]
+            parts = list(self._flatten(tree, kind))
+            ret = self.formula(parts[0], primed)
+            for a in parts[1:]:
+                ret = [op] + ret + self.formula(a, primed)
+            return ret
+        if kind == "iff":
+            b1 = self.formula(tree[1], primed)
+            b2 = self.formula(tree[2], primed)
+            return ["|", "&", "!"] + b1 + ["!"] + b2 + ["&"] + b1 + b2
+        if kind == "imp":
+            return ["|", "!"] + self.formula(tree[1], primed) + self.formula(tree[2], primed)
+        if kind == "not":
+            return ["!"] + self.formula(tree[1], primed)
+        if kind == "next":
+            if primed:
+                raise _ParseError("nested next operators are not allowed")
+            return self.formula(tree[1], True)
+        if kind == "var":
+            name = tree[1]
+            if primed:
+                if name.endswith("'"):
+                    raise _ParseError(f"variable {name} is both primed and in the scope of a next operator")
+                name += "'"
+            return [name]
+        if kind == "const":
+            return ["1" if tree[1] else "0"]
+        if kind == "cmp":
+            return self.calculation(tree, primed)
+        raise AssertionError(kind)
+
+    @staticmethod
+    def _flatten(tree, kind):
+        stack = [tree]
+        out = []
+        while stack:
+            t = stack.pop()
+            if t[0] == kind:
+                stack.extend(reversed(t[1:]))
+            else:
+                out.append(t)
+        return out
+
+    def _with_minimum(self, tree):
+        if tree[0] == "nvar":
+            name = tree[1][:-1] if tree[1].endswith("'") else tree[1]
+            iv = self.integers.get(name)
+            if iv is None:
+                raise _ParseError(f"unknown variable {tree[1]}")
+            return tree if iv.minimum == 0 else ("add", tree, ("num", iv.minimum))
+        if tree[0] == "add":
+            return ("add", self._with_minimum(tree[1]), self._with_minimum(tree[2]))
+        return tree
+
+    def _number(self, tree, mem: list[list[str]], primed: bool) -> list[str]:
+        kind = tree[0]
+        if kind == "add":
+            p1 = self._number(tree[1], mem, primed)
+            p2 = self._number(tree[2], mem, primed)
+            if not p1:
+                return p2
+            if not p2:
+                return p1
+            if len(p2) < len(p1):
+                p1, p2 = p2, p1
+            start = len(mem)
+            mem.append(["^", p1[0], p2[0]])
+            mem.append(["&", p1[0], p2[0]])
+            for i in range(1, len(p1)):
+                mem.append(["^ ^", p1[i], p2[i], "?", str(len(mem) - 1)])
+                mem.append(["| | &", p1[i], p2[i], "& ?", str(len(mem) - 2), p1[i], "& ?",
+                            str(len(mem) - 2), p2[i]])
+            for i in range(len(p1), len(p2)):
+                mem.append(["^", p2[i], "?", str(len(mem) - 1)])
+                mem.append(["&", p2[i], "?", str(len(mem) - 2)])
+            return ["? " + str(i * 2 + start) for i in range(len(p2))] + ["? " + str(len(mem) - 1)]
+        if kind == "num":
+            value = tree[1]
+            bits = []
+            while value:
+                bits.append("1" if value % 2 else "0")
+                value //= 2
+            return bits
+        if kind == "nvar":
+            name = tree[1]
+            local = name.endswith("'")
+            if local and primed:
+                raise _ParseError(f"variable {name} is used primed in the scope of a next operator")
+            base = name[:-1] if local else name
+            bits = list(self.integers[base].bits)
+            return [b + "'" for b in bits] if (local or primed) else bits
+        raise AssertionError(kind)
+
+    def calculation(self, tree, primed: bool) -> list[str]:
+        _, op, left, right = tree
+        mem: list[list[str]] = []
+        p1 = self._number(self._with_minimum(left), mem, primed)
+        p2 = self._number(self._with_minimum(right), mem, primed)
+        n1, n2 = len(p1), len(p2)
+        if op in (">", ">="):
+            parts = ["0"] if op == ">" else ["1"]
+            for i in range(min(n1, n2)):
+                parts = ["|", "&", p1[i], "!", p2[i], "& | !", p2[i], p1[i]] + parts
+            for i in range(n1, n2):
+                parts = ["& !", p2[i]] + parts
+            for i in range(n2, n1):
+                parts = ["|", p1[i]] + parts
+        elif op in ("<", "<="):
+            parts = ["0"] if op == "<" else ["1"]
+            for i in range(min(n1, n2)):
+                parts = ["|", "& !", p1[i], p2[i], "& |", p2[i], "!", p1[i]] + parts
+            for i in range(n2, n1):
+                parts = ["& !", p1[i]] + parts
+            for i in range(n1, n2):
+                parts = ["|", p2[i]] + parts
+        else:
+            parts = ["1"]
+            for i in range(min(n1, n2)):
+                parts = ["&", "! ^", p1[i], p2[i]] + parts
+            for i in range(n2, n1):
+                parts = ["& !", p1[i]] + parts
+            for i in range(n1, n2):
+                parts = ["& !", p2[i]] + parts
+            if op == "!=":
+                parts = ["!"] + parts
+        mem.append(parts)
+        return ["$", str(len(mem))] + [tok for part in mem for tok in part]
+
+
+def _is_prefix_formula(tokens: list[str], boolean_aps: set[str]) -> bool:
+    """slugs' ``isValidRecursiveSlugsProperty``: does the line already read as prefix?"""
+    tokens = [a for a in tokens if a]
+    if "$" in tokens:
+        return True
+    stack = 0
+    for tok in reversed(tokens):
+        if tok in ("|", "&", "^"):
+            if stack < 2:
+                return False
+            stack -= 1
+        elif tok == "!":
+            pass
+        elif tok in ("0", "1"):
+            stack += 1
+        else:
+            base = tok[:-1] if tok.endswith("'") else tok
+            if base in boolean_aps:
+                stack += 1
+            else:
+                return False
+    return stack == 1
+
+
+def _range_constraint(bits: list[str], size: int) -> str:
+    """Prefix formula ``value(bits) < size`` as slugs' compiler writes it."""
+    tokens = ["0"]
+    for i, b in enumerate(bits):
+        tokens = (["| !", b] if (1 << i) & size else ["& !", b]) + tokens
+    return " ".join(tokens)
+
+
+def parse_structuredslugs(text: str, source: str = "<memory>") -> GR1Spec:
+    """Read a ``.structuredslugs`` file and compile it to a Boolean :class:`GR1Spec`."""
+    sections: dict[str, list[tuple[int, str]]] = {k: [] for k in HEADERS}
+    current: str | None = None
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        if line.startswith("["):
+            if line not in SECTION_OF_HEADER:
+                raise SpecError(f"unknown section {line!r}", source=source, line=number)
+            current = SECTION_OF_HEADER[line]
+            continue
+        if current is None:
+            raise SpecError(f"line {line!r} is not inside a [SECTION]", source=source, line=number)
+        sections[current].append((number, line))
+
+    booleans: set[str] = set()
+    integers: dict[str, IntegerVariable] = {}
+    names: dict[str, list[str]] = {"inputs": [], "outputs": []}
+    extra: dict[str, list[tuple[int, str]]] = {s: [] for s in FORMULA_SECTIONS}
+    for section in ("inputs", "outputs"):
+        header = HEADERS[section]
+        for number, line in sections[section]:
+            for bad in ("'", "@"):
+                if bad in line:
+                    raise SpecError(f"variable name {line!r} must not contain {bad!r}",
+                                    source=source, line=number, section=header, variable=line)
+            if ":" not in line:
+                names[section].append(line)
+                booleans.add(line)
+                continue
+            parts = [a.strip() for a in line.split(":")]
+            if len(parts) != 2:
+                raise SpecError(f"too many ':' in {line!r}", source=source, line=number, section=header)
+            bounds = parts[1].split("...")
+            try:
+                if len(bounds) != 2:
+                    raise ValueError
+                lo, hi = int(bounds[0]), int(bounds[1])
+            except ValueError:
+                raise SpecError(f"integer variable must read name:min...max, found {line!r}",
+                                source=source, line=number, section=header, variable=parts[0]) from None
+            if lo > hi:
+                raise SpecError(f"minimum {lo} exceeds maximum {hi}", source=source, line=number,
+                                section=header, variable=parts[0])
+            name = parts[0]
+            nbits = 0
+            while 2 ** nbits <= hi - lo:
+                nbits += 1
+            bits = [f"{name}@{i}" + (f".{lo}.{hi}" if i == 0 else "") for i in range(nbits)]
+            integers[name] = IntegerVariable(name, lo, hi, tuple(bits), section == "inputs")
+            names[section].extend(bits)
+            booleans.update(bits)
+            size = hi - lo + 1
+            if 2 ** nbits != size:
+                who = "env" if section == "inputs" else "sys"
+                extra[f"{who}_init"].append((number, _range_constraint(bits, size)))
+                extra[f"{who}_trans"].append((number, _range_constraint([b + "'" for b in bits], size)))
+
+    aps = booleans | {b + "'" for b in booleans}
+    compiler = _Compiler(integers)
+    formulas: dict[str, list[str]] = {}
+    lines: dict[str, list[int]] = {}
+    for section in FORMULA_SECTIONS:
+        out, nums = [], []
+        for number, line in sections[section]:
+            if _is_prefix_formula(line.split(" "), booleans):
+                out.append(line)
+            else:
+                try:
+                    tree = _Parser(tokenize(line, aps), set(integers)).parse()
+                    out.append(" ".join(compiler.formula(tree, False)))
+                except _ParseError as e:
+                    raise SpecError(f"cannot parse formula {line!r}: {e}", source=source, line=number,
+                                    section=HEADERS[section]) from None
+            nums.append(number)
+        for number, formula in extra[section]:
+            out.append(formula)
+            nums.append(number)
+        formulas[section] = out
+        lines[section] = nums
+    spec = GR1Spec(inputs=tuple(names["inputs"]), outputs=tuple(names["outputs"]),
+                   **{s: tuple(formulas[s]) for s in FORMULA_SECTIONS}, source=source,
+                   line_numbers={**{s: tuple(lines[s]) for s in FORMULA_SECTIONS},
+                                 "inputs": tuple(n for n, _ in sections["inputs"]),
+                                 "outputs": tuple(n for n, _ in sections["outputs"])},
+                   integers=tuple(integers.values()))
+    check_spec(spec)
+    return spec

@@ -1,0 +1,326 @@
+"""The state controller's decision loop: the paper's three demonstrations, repairs, bad input."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import pytest
+
+from dcg.symbols import Symbol, parse_symbol
+from pipeline.repair import CONFIRM_MOVE, CONNECTION, LOCATION, OPEN
+from pipeline.state_controller import (ACKNOWLEDGED, CANCELLED, INFO, NOT_UNDERSTOOD, PLAN, QUESTION,
+                                       REFUSED, StateController)
+from pipeline.specwriter import BINARY, PropositionEncoding
+from pipeline.synthesis import load_spec
+
+
+@dataclass
+class FakeGrounding:
+    """Anything with root, kind, reason and latency_ms will do (like train.grounder.Grounding)."""
+
+    root: tuple
+    kind: str
+    reason: str | None = None
+    latency_ms: float = 12.5
+
+
+def G(*texts: str, kind: str | None = None) -> FakeGrounding:
+    syms = tuple(parse_symbol(t) for t in texts)
+    if kind is None:
+        kind = "action" if any(s.is_action for s in syms) else \
+            "declarative" if any(s.is_declarative for s in syms) else "concept"
+    return FakeGrounding(syms, kind)
+
+
+GO_COLUMBUS = G("action(navigate,columbus)")
+
+
+def step_route(reply, world, steps=8):
+    """Step the reply's controller against sensors that follow the commanded move."""
+    enc = PropositionEncoding(reply.spec)
+    here = world.robot_capsule
+    visited = [here]
+    out = reply.controller.reset(enc.inputs_for(here))
+    for _ in range(steps):
+        here = enc.command_from_outputs(out).move_to
+        if here != visited[-1]:
+            visited.append(here)
+        out = reply.controller.step(enc.inputs_for(here))
+    return visited
+
+
+# --- the paper's demonstrations ---------------------------------------------------------------
+
+def test_demo1_full_knowledge_is_realizable_and_flies_jem_harmony_columbus(paper_full, tmp_path):
+    sc = StateController(paper_full, run_dir=tmp_path)
+    r = sc.handle(GO_COLUMBUS)
+    assert r.kind == PLAN and r.realizable is True
+    assert r.route == ("jem", "harmony", "columbus")
+    assert "Route: JEM → Harmony → Columbus" in r.text
+    assert step_route(r, paper_full) == ["jem", "harmony", "columbus"]
+    # the spec is kept with the run, and parses back to what was synthesised
+    assert set(r.spec_paths) == {"slugsin", "structuredslugs"}
+    assert r.spec_paths["slugsin"].parent == tmp_path / "specs"
+    assert load_spec(r.spec_paths["slugsin"]).sys_trans == r.spec.gr1.sys_trans
+    assert load_spec(r.spec_paths["structuredslugs"]).inputs == r.spec.gr1.inputs
+    # every stage is timed
+    for key in ("grounding_ms", "spec_ms", "realizability_ms", "strategy_ms", "synthesis_ms", "total_ms"):
+        assert key in r.timings
+    assert r.timings["grounding_ms"] == 12.5
+    assert r.timings["spec_ms"] < 5.0
+
+
+def test_demo2_partial_knowledge_is_unrealizable_with_explanation_and_question(paper_partial):
+    sc = StateController(paper_partial)
+    r = sc.handle(GO_COLUMBUS)
+    assert r.kind == QUESTION and r.realizable is False
+    assert "I cannot reach Columbus: I know of no connection into Columbus from the capsules I can " \
+           "reach (JEM, Harmony)." in r.text
+    assert r.question.kind == CONNECTION
+    assert r.question.text == "Is Harmony connected to Columbus?"
+    assert r.question.fact == Symbol.make("connected", "harmony", "columbus")
+    assert sc.pending_question is r.question
+    assert sc.world is paper_partial                       # nothing learnt yet
+    assert "repair_ms" in r.timings
+
+
+def test_demo3_partial_knowledge_plus_declaration_is_realizable(paper_partial):
+    sc = StateController(paper_partial)
+    ack = sc.handle(G("connected(columbus,harmony)"))
+    assert ack.kind == ACKNOWLEDGED and ack.world_changed
+    assert ack.text == "Understood: Harmony is connected to Columbus."
+    assert "spec_ms" not in ack.timings and ack.realizable is None    # no synthesis
+    assert sc.world.is_connected("harmony", "columbus")
+    r = sc.handle(GO_COLUMBUS)
+    assert r.kind == PLAN and r.realizable
+    assert step_route(r, sc.world) == ["jem", "harmony", "columbus"]
+
+
+def test_yes_to_the_repair_question_updates_the_world_and_resynthesises(paper_partial):
+    sc = StateController(paper_partial)
+    sc.handle(GO_COLUMBUS)
+    r = sc.answer(True)
+    assert r.kind == PLAN and r.realizable and r.world_changed
+    assert r.text.startswith("Thank you: Harmony is connected to Columbus.")
+    assert sc.world.is_connected("harmony", "columbus") and sc.pending_question is None
+    assert r.route == ("jem", "harmony", "columbus")
+
+
+def test_a_declaration_answers_the_pending_repair(paper_partial):
+    sc = StateController(paper_partial)
+    sc.handle(GO_COLUMBUS)
+    r = sc.handle(G("connected(columbus,harmony)"))
+    assert r.kind == PLAN and r.realizable and r.text.startswith("Understood: Harmony is connected to Columbus.")
+
+
+def test_declaration_and_command_in_one_utterance(paper_partial):
+    sc = StateController(paper_partial)
+    r = sc.handle(G("connected(columbus,harmony)", "action(navigate,columbus)"))
+    assert r.kind == PLAN and r.world_changed
+
+
+@pytest.mark.parametrize("encoding", ["onehot", BINARY])
+def test_binary_encoding_runs_the_same_dialogue(paper_partial, encoding):
+    sc = StateController(paper_partial, encoding=encoding)
+    assert sc.handle(GO_COLUMBUS).question.text == "Is Harmony connected to Columbus?"
+    r = sc.answer(True)
+    assert r.kind == PLAN and r.route == ("jem", "harmony", "columbus")
+
+
+# --- repairs -------------------------------------------------------------------------------------
+
+@pytest.fixture
+def iss_cut(iss_world):
+    """ISS without Harmony-US Lab and US Lab-Unity: Tranquility needs two new facts."""
+    return iss_world.without_connection("harmony", "us_lab").without_connection("us_lab", "node1")
+
+
+def test_repair_that_needs_two_facts(iss_cut):
+    sc = StateController(iss_cut)
+    r = sc.handle(G("action(navigate,node3)"))
+    assert r.kind == QUESTION and r.repair.size == 2
+    assert "If Harmony is connected to US Lab and US Lab is connected to Unity, I could go to Tranquility." \
+        in r.text
+    assert r.question.text == "Is Harmony connected to US Lab?"
+    r = sc.answer(True)
+    assert r.kind == QUESTION and r.question.text == "Is US Lab connected to Unity?"
+    r = sc.answer(True)
+    assert r.kind == PLAN and r.route == ("jem", "harmony", "us_lab", "node1", "node3")
+
+
+def test_no_rules_the_candidate_out_and_the_next_is_asked(iss_cut):
+    sc = StateController(iss_cut)
+    first = sc.handle(G("action(navigate,node3)")).question
+    r = sc.answer(False)
+    assert r.kind == QUESTION and r.text.startswith("All right: Harmony is not connected to US Lab.")
+    assert r.question.fact != first.fact
+    assert r.question.text == "Is Columbus connected to US Lab?"     # next physically plausible hatch
+    assert not sc.world.is_connected("harmony", "us_lab")
+
+
+def test_running_out_of_candidates_asks_an_open_question(paper_partial):
+    sc = StateController(paper_partial)
+    sc.handle(GO_COLUMBUS)
+    r = sc.answer(False)          # Harmony-Columbus was the only plausible hatch
+    assert r.kind == QUESTION and r.question.kind == OPEN
+    assert r.question.text == "I don't know how to get to Columbus. Which capsule connects to it?"
+    # the operator declares the connection after all: the command goes through
+    r = sc.handle(G("connected(columbus,harmony)"))
+    assert r.kind == PLAN and r.realizable
+
+
+def test_no_to_the_open_question_cancels_the_command(paper_partial):
+    sc = StateController(paper_partial)
+    sc.handle(GO_COLUMBUS)
+    sc.answer(False)
+    r = sc.answer(False)
+    assert r.kind == CANCELLED and sc.pending_question is None and sc.pending_goal is None
+    assert sc.answer(True).kind == INFO          # nothing pending any more
+
+
+def test_a_ruled_out_fact_is_not_asked_again_for_a_later_command(paper_partial):
+    sc = StateController(paper_partial)
+    sc.handle(GO_COLUMBUS)
+    sc.answer(False)
+    r = sc.handle(GO_COLUMBUS)
+    assert r.question.kind == OPEN
+
+
+def test_unknown_object_location_is_asked_nearest_capsule_first(paper_full):
+    objs = tuple(replace(o, inside=None) if o.id == "drill" else o for o in paper_full.objects)
+    sc = StateController(replace(paper_full, objects=objs))
+    r = sc.handle(G("action(pickup,drill)"))
+    assert r.kind == QUESTION and r.text.startswith("I cannot pick up the drill: I don't know where it is.")
+    assert r.question.kind == LOCATION and r.question.text == "Is the drill in JEM?"
+    r = sc.answer(False)
+    assert r.question.text == "Is the drill in Harmony?"
+    r = sc.answer(True)
+    assert r.kind == PLAN and sc.world.capsule_of("drill") == "harmony"
+    assert r.route == ("jem", "harmony")
+
+
+def test_object_in_an_unreachable_capsule(paper_partial):
+    world = paper_partial.with_location("camera", "columbus")
+    sc = StateController(world)
+    r = sc.handle(G("action(pickup,camera)"))
+    assert r.text.startswith("I cannot pick up the camera: it is in Columbus, and I know of no connection "
+                             "into Columbus")
+    assert r.question.text == "Is Harmony connected to Columbus?"
+    assert sc.answer(True).kind == PLAN
+
+
+def test_repair_on_a_30_capsule_station_is_fast():
+    from pipeline.repair import reachable
+    from pipeline.specwriter import random_station
+    world = random_station(30, seed=7, extra_edges=0.0)
+    far = reachable(world, "c0")[-1]
+    # cut the tree edge into the far capsule
+    cut = next((a, b) for a, b in world.connections if far in (a, b))
+    broken = world.without_connection(*cut)
+    sc = StateController(broken, encoding=BINARY)
+    r = sc.handle(G(f"action(navigate,{far})"))
+    assert r.kind == QUESTION and r.question.kind == CONNECTION
+    assert r.timings["repair_ms"] < 2000
+    for _ in range(5):
+        if r.kind != QUESTION:
+            break
+        r = sc.answer(True)
+    assert r.kind == PLAN and r.route[-1] == far
+
+
+# --- bad input ------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("text,words", [
+    ("action(navigate,node9)", "don't know any capsule called 'node9'"),
+    ("action(navigate,drill)", "I can only navigate to capsules, and the drill is a drill. It is in JEM."),
+    ("action(pickup,jem)", "I cannot pick up JEM: it is a capsule."),
+    ("action(pickup,astrobee)", "I cannot pick myself up."),
+    ("action(fly,jem)", "I don't know how to fly"),
+    ("connected(jem,jem)", "A capsule cannot be connected to itself"),
+    ("connected(jem,laptop)", "The laptop is a laptop, not a capsule; only capsules are connected."),
+    ("connected(jem,node9)", "I don't know anything called 'node9'"),
+    ("located(wrench,jem)", "I don't know anything called 'wrench'"),
+    ("located(drill,laptop)", "The laptop is neither a capsule nor a container"),
+    ("located(jem,harmony)", "JEM is a capsule; capsules are not inside anything."),
+    ("located(astrobee,harmony)", "I know which capsule I am in from my own sensors"),
+    ("located(drill,drill)", "cannot be inside itself"),
+])
+def test_bad_input_gets_a_clear_reply_and_leaves_the_world_unchanged(paper_full, text, words):
+    sc = StateController(paper_full)
+    r = sc.handle(G(text))
+    assert r.kind == REFUSED and words in r.text
+    assert sc.world is paper_full and not r.world_changed and r.realizable is None
+
+
+def test_located_for_an_object_placed_elsewhere_is_asked_not_applied(paper_full):
+    sc = StateController(paper_full)
+    r = sc.handle(G("located(drill,harmony)"))
+    assert r.kind == QUESTION and r.question.kind == CONFIRM_MOVE
+    assert r.question.text == "I thought the drill was in JEM. Has it moved to Harmony?"
+    assert sc.world is paper_full
+    r = sc.answer(False)
+    assert r.kind == ACKNOWLEDGED and sc.world.capsule_of("drill") == "jem"
+    sc.handle(G("located(drill,harmony)"))
+    r = sc.answer(True)
+    assert r.world_changed and sc.world.capsule_of("drill") == "harmony"
+
+
+def test_containment_cycles_are_refused(iss_world):
+    sc = StateController(iss_world)
+    r = sc.handle(G("located(toolbox,screwdriver)"))
+    assert r.kind == REFUSED and sc.world is iss_world
+
+
+def test_known_facts_are_acknowledged_without_change(paper_full):
+    sc = StateController(paper_full)
+    r = sc.handle(G("connected(harmony,jem)"))
+    assert r.kind == ACKNOWLEDGED and not r.world_changed
+    assert r.text == "I already knew that JEM is connected to Harmony."
+    r = sc.handle(G("located(drill,jem)"))
+    assert r.text == "I already knew that the drill is in JEM." and sc.world is paper_full
+
+
+def test_a_new_object_location_is_learnt(paper_full):
+    objs = tuple(replace(o, inside=None) if o.id == "laptop" else o for o in paper_full.objects)
+    sc = StateController(replace(paper_full, objects=objs))
+    r = sc.handle(G("located(laptop,columbus)"))
+    assert r.kind == ACKNOWLEDGED and r.world_changed and r.text == "Understood: the laptop is in Columbus."
+    assert sc.world.capsule_of("laptop") == "columbus"
+
+
+def test_nothing_grounded_or_no_command_or_fact(paper_full):
+    sc = StateController(paper_full)
+    r = sc.handle(FakeGrounding((), "unknown", reason="no phrase grounded"))
+    assert r.kind == NOT_UNDERSTOOD and "no phrase grounded" in r.text
+    r = sc.handle(G("object(drill)"))
+    assert r.kind == NOT_UNDERSTOOD and "neither a command nor a fact" in r.text
+    r = sc.handle(G("action(navigate,harmony)", "action(navigate,columbus)"))
+    assert r.kind == REFUSED and "one command at a time" in r.text
+    assert sc.world is paper_full
+
+
+def test_refused_input_reminds_of_the_pending_question(paper_partial):
+    sc = StateController(paper_partial)
+    sc.handle(GO_COLUMBUS)
+    r = sc.handle(G("connected(jem,jem)"))
+    assert r.kind == REFUSED and r.text.endswith("I still need to know: Is Harmony connected to Columbus?")
+    assert sc.pending_question is not None
+
+
+def test_bare_symbols_are_accepted(paper_full):
+    sc = StateController(paper_full)
+    assert sc.handle(parse_symbol("action(navigate,harmony)")).kind == PLAN
+    assert sc.handle((parse_symbol("action(navigate,harmony)"),)).kind == PLAN
+
+
+def test_already_there(paper_full):
+    sc = StateController(paper_full)
+    r = sc.handle(G("action(navigate,jem)"))
+    assert r.kind == PLAN and r.text == "I am already in JEM."
+
+
+def test_robot_moved_updates_the_start_of_the_next_spec(paper_full):
+    sc = StateController(paper_full)
+    sc.robot_moved("columbus")
+    r = sc.handle(G("action(navigate,jem)"))
+    assert r.route == ("columbus", "harmony", "jem")

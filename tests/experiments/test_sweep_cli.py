@@ -1,0 +1,114 @@
+"""``dcg sweep`` end to end with the real trainer, on the paper's 14 examples with 2 folds."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+
+from dcg.model import model_kinds
+from pipeline.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+SHIPPED = sorted((ROOT / "configs" / "sweeps").glob("*.yaml"))
+QUICK = ["--set", "corpus.tags=[paper]", "--set", "evaluation.folds=2", "--set", "seeds=[0]",
+         "--no-progress"]
+
+
+@pytest.fixture(scope="module")
+def _module_mlflow_store(tmp_path_factory):
+    return tmp_path_factory.mktemp("mlruns") / "mlflow.db"
+
+
+@pytest.fixture(autouse=True)
+def _isolated_mlflow(_module_mlflow_store, monkeypatch):
+    """One throwaway store for this module's tests (overrides conftest's per-test one: creating
+    a sqlite store takes seconds); never the checkout's."""
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{_module_mlflow_store}")
+
+
+def first_variants(path: Path, n: int = 2) -> list[str]:
+    from pipeline.experiments.dcg_trial import load_dcg_sweep
+
+    return [v.name for v in load_dcg_sweep(path).variants[:n]]
+
+
+def test_sweeps_are_shipped():
+    assert {p.stem for p in SHIPPED} >= {"ablation_features", "learning_curve", "regularisation",
+                                         "beam_width", "model_kind"}
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
+def test_shipped_sweep_validates_every_variant(path, capsys):
+    assert main(["sweep", str(path), "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"sweep {path.stem}: ")
+    assert "5-fold cross-validation on the training split" in out
+
+
+def test_every_shipped_sweep_runs_from_the_cli(tmp_path, capsys):
+    # one test for all five: they share one throwaway mlflow store (creating one takes seconds)
+    for path in SHIPPED:
+        out_dir = tmp_path / path.stem
+        only = [a for name in first_variants(path) for a in ("--only", name)]
+        strict = ["--strict"] if path.stem == "model_kind" else []
+        code = main(["sweep", str(path), *QUICK, "--workers", "1", "--set", f"output_dir={out_dir}",
+                     *only, *strict])
+        if strict and "neural" not in model_kinds():
+            assert code == 1, "--strict: a failed trial exits 1"
+        else:
+            assert code == 0, path.stem
+        out = capsys.readouterr().out
+        assert "| variant | trials ok | root_accuracy | tree_accuracy |" in out, path.stem
+        rows = list(csv.DictReader((out_dir / "trials.csv").open()))
+        assert len(rows) == 2, path.stem
+        for r in rows:
+            if r["variant"] == "neural" and r["status"] == "failed":
+                assert "neural" in r["error"]   # the kind is not installed: recorded, not fatal
+                continue
+            assert r["status"] == "finished", (path.stem, r)
+            assert 0.0 <= float(r["root_accuracy"]) <= 1.0
+            assert float(r["test_examples"]) == 7.0
+            if "train_fraction" not in r["variant"]:
+                assert float(r["train_examples"]) == 7.0
+        for name in ("summary.md", "summary.csv", "ablation.png", "latency.png", "sweep.yaml", "sweep.json"):
+            assert (out_dir / name).is_file(), (path.stem, name)
+    assert (tmp_path / "learning_curve" / "learning_curve.png").is_file()
+
+
+def test_process_pool_determinism_and_resume(tmp_path, capsys):
+    sweep = ROOT / "configs" / "sweeps" / "learning_curve.yaml"
+    args = ["sweep", str(sweep), *QUICK, "--set", "grid.corpus.train_fraction=[0.5,1.0]",
+            "--set", f"output_dir={tmp_path}", "--workers", "2"]
+    assert main(args) == 0
+    first = [json.loads(line) for line in (tmp_path / "trials.jsonl").read_text().splitlines()]
+    assert len(first) == 2 and all(r["status"] == "finished" for r in first)
+    assert (tmp_path / "learning_curve.png").is_file()
+    capsys.readouterr()
+    # the same config and seed give the same model: identical accuracy on a rerun
+    assert main(args + ["--set", f"output_dir={tmp_path / 'again'}", "--workers", "1"]) == 0
+    again = {r["trial_id"]: r for r in map(json.loads, (tmp_path / "again" / "trials.jsonl").read_text().splitlines())}
+    for r in first:
+        for m in ("root_accuracy", "tree_accuracy", "macro_f1", "n_features"):
+            assert again[r["trial_id"]]["metrics"][m] == r["metrics"][m]
+    capsys.readouterr()
+    assert main(args + ["--resume"]) == 0
+    err = capsys.readouterr().err
+    assert "resume: 2 of 2 trials already finished, 0 to run" in err
+    assert len((tmp_path / "trials.jsonl").read_text().splitlines()) == 2
+
+
+def test_bad_sweep_file_is_a_clear_error(tmp_path, capsys):
+    p = tmp_path / "bad.yaml"
+    p.write_text(f"base_config: {ROOT / 'configs' / 'default.yaml'}\ngrid: {{model.CC: [1.0]}}\n")
+    assert main(["sweep", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert f"{p}: variant 'CC=1.0': unknown key 'model.CC'; did you mean 'model.C'" in err
+    p.write_text(f"base_config: {ROOT / 'configs' / 'default.yaml'}\nmetrics: [root_acc]\n")
+    assert main(["sweep", str(p)]) == 2
+    assert "metrics: unknown metric 'root_acc'; did you mean 'root_accuracy'" in capsys.readouterr().err
+    p.write_text(f"base_config: {ROOT / 'configs' / 'default.yaml'}\ngrid: {{model.C: [-1.0]}}\n")
+    assert main(["sweep", str(p)]) == 2
+    assert "variant 'C=-1.0': model.C: must be positive" in capsys.readouterr().err

@@ -1,0 +1,54 @@
+"""``dcg sweep --backend ray`` against a local Ray instance started here with small resources."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+ray = pytest.importorskip("ray")
+
+pytestmark = pytest.mark.ray
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield ray
+    ray.shutdown()
+
+
+def test_cli_sweep_on_ray_records_results_and_failures(tmp_path, local_ray, capsys):
+    from mlflow.tracking import MlflowClient
+
+    from dcg.model import model_kinds
+    from pipeline.cli import main
+
+    sweep = ROOT / "configs" / "sweeps" / "model_kind.yaml"
+    code = main(["sweep", str(sweep), "--backend", "ray", "--no-progress",
+                 "--set", "corpus.tags=[paper]", "--set", "evaluation.folds=2", "--set", "seeds=[0]",
+                 "--set", "variations=[{name: loglinear}, {name: no-examples, corpus.tags: [no-such-tag]}, "
+                          "{name: neural, model.kind: neural}]",
+                 "--set", f"output_dir={tmp_path}"])
+    assert code == 0
+    captured = capsys.readouterr()
+    assert "on ray (local instance)" in captured.err          # reused the instance started above
+    assert "| loglinear | 1/1 |" in captured.out
+    results = {r["variant"]: r for r in map(json.loads, (tmp_path / "trials.jsonl").read_text().splitlines())}
+    assert results["loglinear"]["status"] == "finished"
+    assert results["loglinear"]["metrics"]["test_examples"] == 7.0
+    assert results["loglinear"]["worker"].split(":")[1] != str(__import__("os").getpid())
+    assert results["no-examples"]["status"] == "failed"
+    assert "cross-validation needs at least 2 examples, the selection has 0" in results["no-examples"]["error"]
+    assert results["neural"]["status"] == ("finished" if "neural" in model_kinds() else "failed")
+
+    state = json.loads((tmp_path / "sweep.json").read_text())
+    client = MlflowClient()
+    parent = client.get_run(state["parent_run_id"])
+    children = client.search_runs([parent.info.experiment_id],
+                                  f"tags.mlflow.parentRunId = '{state['parent_run_id']}'")
+    status = {c.data.tags["trial.variant"]: c.info.status for c in children}
+    assert status["loglinear"] == "FINISHED" and status["no-examples"] == "FAILED"

@@ -1,0 +1,338 @@
+"""The Grounder: utterance (or phrase tree) + world -> grounded meaning.
+
+This is the API the rest of the system uses (state controller, chat,
+scenarios, annotation, sweeps)::
+
+    g = Grounder.load("runs/models/default")
+    result = g.ground("go to the harmony capsule", world)
+    result.kind, result.root      # 'action', (Symbol<action(navigate,harmony)>,)
+
+A model directory holds ``model.json`` (format and version, the training
+config, the training corpus hash, feature vocabulary, checksums of the other
+files), ``features.npz`` (the feature keys), the factor model's files
+(``factor.json``, for the log-linear model ``weights.npz`` and
+``loglinear.json``) and, when a parser was trained, ``parser/``. No pickles.
+Saving is atomic: the directory is written under a temporary name and renamed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import time
+import uuid
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from dcg import __version__
+from dcg.corpus import SPACE_BUILDERS
+from dcg.errors import DCGError, ModelError
+from dcg.inference import Context, beam_search
+from dcg.model import FactorModel, RowScoringModel, load_model, save_model
+from dcg.space import SymbolSpace
+from dcg.symbols import Symbol
+from dcg.text import tokenize
+from dcg.tree import Phrase, Word
+from dcg.world import World
+from features.featurizer import Featurizer
+
+FORMAT = "dcg-grounder"
+FORMAT_VERSION = 1
+MODEL_FILE = "model.json"
+FEATURES_FILE = "features.npz"
+PARSER_DIR = "parser"
+
+ACTION, DECLARATIVE, CONCEPT, UNKNOWN = "action", "declarative", "concept", "unknown"
+
+
+@dataclass(frozen=True)
+class PhraseGrounding:
+    """One phrase's predicted grounding set, with p(true) of each symbol."""
+
+    label: str
+    words: tuple[str, ...]            # the phrase's span (all its tokens)
+    symbols: tuple[Symbol, ...]
+    probabilities: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class Grounding:
+    """The result of grounding one utterance."""
+
+    utterance: str
+    tree: Phrase                      # annotated with the predicted sets
+    root: tuple[Symbol, ...]
+    kind: str                         # 'action' | 'declarative' | 'concept' | 'unknown'
+    phrases: tuple[PhraseGrounding, ...]   # post-order, root last
+    reason: str | None
+    latency_ms: float
+    score: float                      # joint log-probability of the chosen solution
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "utterance": self.utterance, "kind": self.kind,
+            "symbols": [s.text for s in self.root], "reason": self.reason,
+            "latency_ms": round(self.latency_ms, 4), "score": self.score,
+            "tree": self.tree.to_string(),
+            "phrases": [{"label": p.label, "words": list(p.words), "symbols": [s.text for s in p.symbols],
+                         "probabilities": [round(x, 6) for x in p.probabilities]} for p in self.phrases],
+        }
+
+
+def classify_root(root: Sequence[Symbol]) -> tuple[str, str | None]:
+    """(kind, reason) of a root grounding set; the reason explains every non-executable kind."""
+    actions = [s for s in root if s.is_action]
+    declarations = [s for s in root if s.is_declarative]
+    if not root:
+        return UNKNOWN, "no action or declaration grounded (the root's set is empty)"
+    if actions and declarations:
+        return UNKNOWN, "the root mixes actions and declarations: " + " ".join(s.text for s in root)
+    if len(actions) > 1:
+        return UNKNOWN, "several actions grounded: " + " ".join(s.text for s in actions)
+    if len(actions) == 1:
+        return ACTION, None
+    if declarations and len(declarations) == len(root):
+        return DECLARATIVE, None
+    if declarations:
+        return UNKNOWN, "declarations mixed with other symbols: " + " ".join(s.text for s in root)
+    return CONCEPT, "no action or declaration grounded; the utterance describes " + " ".join(
+        s.text for s in root)
+
+
+def _flat_tree(tokens: Sequence[str]) -> Phrase:
+    return Phrase("FRAG", tuple(Word("UNK", t) for t in tokens), ())
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _files(root: Path) -> list[str]:
+    return sorted(str(p.relative_to(root)) for p in root.rglob("*") if p.is_file() and p.name != MODEL_FILE)
+
+
+class Grounder:
+    """A trained DCG: featurizer + factor model + beam search (+ an optional parser).
+
+    Parameters are the fitted parts; build one with :func:`train.fit.train_grounder`
+    or :meth:`load`. ``beam_width`` and ``max_contexts`` may be changed on a
+    loaded grounder (``g.beam_width = 1`` is greedy); ``prune_margin`` (nats) drops
+    kept solutions that far below a phrase's best (``float('inf')``: exact beam).
+    """
+
+    def __init__(self, featurizer: Featurizer, model: FactorModel, *, parser: Any = None,
+                 beam_width: int = 4, max_contexts: int = 16, prune_margin: float = 10.0,
+                 space_builder: str = "astrobee",
+                 config: Mapping[str, Any] | None = None, metadata: Mapping[str, Any] | None = None,
+                 space_cache_size: int = 32):
+        if not featurizer.fitted:
+            raise ModelError("the featurizer is not fitted")
+        if model.n_features != featurizer.n_features:
+            raise ModelError(f"factor model has {model.n_features} features, the featurizer "
+                             f"{featurizer.n_features}: they were not trained together")
+        if space_builder not in SPACE_BUILDERS:
+            raise ModelError(f"unknown symbol space builder {space_builder!r}; known: {sorted(SPACE_BUILDERS)}")
+        if beam_width < 1 or max_contexts < 1 or not prune_margin > 0:
+            raise ValueError("beam_width and max_contexts must be at least 1, prune_margin positive")
+        self.featurizer = featurizer
+        self.model = model
+        self.parser = parser
+        self.beam_width = beam_width
+        self.max_contexts = max_contexts
+        self.prune_margin = float(prune_margin)
+        self.space_builder = space_builder
+        self.config = dict(config or {})
+        self.metadata = dict(metadata or {})
+        self._spaces: OrderedDict[int, tuple[World, SymbolSpace]] = OrderedDict()
+        self._space_cache_size = space_cache_size
+
+    # --- spaces ----------------------------------------------------------------------
+    def space(self, world: World) -> SymbolSpace:
+        """The world's symbol space, cached (with its feature tables) for the last few worlds."""
+        hit = self._spaces.get(id(world))
+        if hit is not None and hit[0] is world:
+            self._spaces.move_to_end(id(world))
+            return hit[1]
+        space = SPACE_BUILDERS[self.space_builder](world)
+        self._spaces[id(world)] = (world, space)
+        while len(self._spaces) > self._space_cache_size:
+            self._spaces.popitem(last=False)
+        return space
+
+    def use_space(self, world: World, space: SymbolSpace) -> None:
+        """Ground in ``world`` with a given space (e.g. a corpus's extended space)."""
+        self._spaces[id(world)] = (world, space)
+
+    # --- grounding ---------------------------------------------------------------------
+    def known_words(self, tokens: Sequence[str]) -> list[str]:
+        return [t for t in tokens if t.lower() in self.featurizer.known_words]
+
+    def ground_tree(self, tree: Phrase, world: World, utterance: str | None = None,
+                    *, _started: float | None = None) -> Grounding:
+        """Ground every phrase of ``tree`` (its annotations, if any, are ignored)."""
+        start = time.perf_counter() if _started is None else _started
+        tokens = tree.tokens()
+        utterance = " ".join(tokens) if utterance is None else utterance
+        if not self.known_words(tokens):
+            reason = ("empty utterance" if not tokens else
+                      "none of the words (" + " ".join(tokens) + ") was seen in training")
+            return self._unknown(utterance, tree.strip() if len(tree) else tree, reason, start)
+        space = self.space(world)
+        n = len(space)
+        featurizer, model = self.featurizer, self.model
+
+        fast = isinstance(model, RowScoringModel)
+
+        def scorer(i: int, phrase: Phrase, contexts: Sequence[Context]) -> np.ndarray:
+            base = featurizer.phrase_base(phrase, space)
+            if fast:
+                rows, cols, n_rows = featurizer.phrase_rows(phrase, space, contexts, base)
+                logp = model.log_proba_rows(rows, cols, n_rows)  # type: ignore[attr-defined]
+            else:
+                logp = model.log_proba(featurizer.phrase_matrix(phrase, space, contexts, base))
+            return logp.reshape(len(contexts), n, 2)
+
+        result = beam_search(tree, scorer, self.beam_width, self.max_contexts, self.prune_margin)
+        symbols = space.symbols
+        sets = {i: tuple(symbols[r] for r in sol.rows) for i, sol in enumerate(result.solutions)}
+        annotated = tree.with_groundings(sets)
+        phrases = tuple(
+            PhraseGrounding(p.label, tuple(p.tokens()), sets[i], sol.probabilities)
+            for i, (p, sol) in enumerate(zip(result.phrases, result.solutions)))
+        root = sets[len(phrases) - 1]
+        kind, reason = classify_root(root)
+        return Grounding(utterance=utterance, tree=annotated, root=root, kind=kind, phrases=phrases,
+                         reason=reason, latency_ms=(time.perf_counter() - start) * 1e3,
+                         score=float(result.score))
+
+    def ground(self, utterance: str, world: World) -> Grounding:
+        """Parse raw text with :attr:`parser` and ground it.
+
+        Never raises for bad text: an empty utterance, one with no known word,
+        or one the parser cannot cover gets kind ``unknown`` and a reason. A
+        model without a parser raises :class:`DCGError` (pass a tree instead).
+        """
+        start = time.perf_counter()
+        tokens = tokenize(utterance or "")
+        if not tokens:
+            return self._unknown(utterance or "", _flat_tree(()), "empty utterance", start)
+        if not self.known_words(tokens):
+            return self._unknown(utterance, _flat_tree(tokens),
+                                 "none of the words (" + " ".join(tokens) + ") was seen in training", start)
+        if self.parser is None:
+            raise DCGError("this model has no parser; pass a tree (dcg ground --tree '(VP ...)')")
+        try:
+            tree = self.parser.parse(utterance)
+        except DCGError as e:
+            return self._unknown(utterance, _flat_tree(tokens), f"cannot parse the utterance: {e}", start)
+        return self.ground_tree(tree, world, utterance, _started=start)
+
+    def _unknown(self, utterance: str, tree: Phrase, reason: str, start: float) -> Grounding:
+        annotated = tree.with_groundings({}) if tree.children else tree
+        return Grounding(utterance=utterance, tree=annotated, root=(), kind=UNKNOWN,
+                         phrases=tuple(PhraseGrounding(p.label, tuple(p.tokens()), (), ())
+                                       for p in annotated.postorder()) if tree.children else (),
+                         reason=reason, latency_ms=(time.perf_counter() - start) * 1e3, score=0.0)
+
+    # --- persistence -----------------------------------------------------------------
+    def save(self, model_dir: str | os.PathLike) -> None:
+        """Write the model directory atomically (a temp dir renamed into place)."""
+        target = Path(model_dir)
+        if target.exists() and not target.is_dir():
+            raise ModelError(f"{target}: exists and is not a directory")
+        if target.is_dir() and any(target.iterdir()) and not (target / MODEL_FILE).is_file():
+            raise ModelError(f"{target}: refusing to overwrite a non-empty directory that is not a model")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        tmp = target.parent / f".{target.name}.tmp-{uuid.uuid4().hex[:8]}"
+        tmp.mkdir()
+        try:
+            meta, arrays = self.featurizer.to_state()
+            np.savez(tmp / FEATURES_FILE, **arrays)
+            save_model(self.model, tmp)
+            if self.parser is not None:
+                self.parser.save(tmp / PARSER_DIR)
+            doc = {
+                "format": FORMAT, "format_version": FORMAT_VERSION, "dcg_version": __version__,
+                "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                "factor_kind": self.model.kind, "n_features": self.featurizer.n_features,
+                "space_builder": self.space_builder,
+                "inference": {"beam_width": self.beam_width, "max_contexts": self.max_contexts,
+                              "prune_margin": self.prune_margin},
+                "parser": self.parser is not None,
+                "config": self.config, "metadata": self.metadata, "features": meta,
+                "checksums": {f: _sha256(tmp / f) for f in _files(tmp)},
+            }
+            (tmp / MODEL_FILE).write_text(json.dumps(doc, indent=1, default=str), encoding="utf-8")
+            old = None
+            if target.exists():
+                old = target.parent / f".{target.name}.old-{uuid.uuid4().hex[:8]}"
+                os.rename(target, old)
+            os.rename(tmp, target)
+            if old is not None:
+                shutil.rmtree(old, ignore_errors=True)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+
+    @classmethod
+    def load(cls, model_dir: str | os.PathLike) -> "Grounder":
+        """Load a model directory; a missing, damaged or incompatible one raises :class:`ModelError`."""
+        d = Path(model_dir)
+        path = d / MODEL_FILE
+        if not path.is_file():
+            raise ModelError(f"{d}: no model here ({MODEL_FILE} not found); train one with `dcg train`")
+        try:
+            doc = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, ValueError) as e:
+            raise ModelError(f"{path}: damaged model file (not valid JSON: {e})") from None
+        if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+            raise ModelError(f"{path}: not a DCG grounder model (format {doc.get('format') if isinstance(doc, dict) else None!r})")
+        if doc.get("format_version") != FORMAT_VERSION:
+            raise ModelError(f"{path}: model format version {doc.get('format_version')!r} is not supported "
+                             f"(this dcg reads version {FORMAT_VERSION}); retrain the model")
+        try:
+            checksums = dict(doc["checksums"])
+            for name, digest in checksums.items():
+                f = d / name
+                if not f.is_file():
+                    raise ModelError(f"{d}: damaged model: file {name} is missing")
+                if _sha256(f) != digest:
+                    raise ModelError(f"{d}: damaged model: {name} does not match its checksum")
+            with np.load(d / FEATURES_FILE, allow_pickle=False) as z:
+                arrays = {k: z[k] for k in z.files}
+            featurizer = Featurizer.from_state(doc["features"], arrays)
+            model = load_model(d)
+            parser = None
+            if doc.get("parser") and (d / PARSER_DIR).is_dir():
+                parser = _load_parser(d / PARSER_DIR)
+            inference = doc.get("inference", {})
+            return cls(featurizer, model, parser=parser, beam_width=int(inference.get("beam_width", 4)),
+                       max_contexts=int(inference.get("max_contexts", 16)),
+                       prune_margin=float(inference.get("prune_margin", 10.0)),
+                       space_builder=doc.get("space_builder", "astrobee"),
+                       config=doc.get("config"), metadata=doc.get("metadata"))
+        except ModelError:
+            raise
+        except (KeyError, TypeError, ValueError, OSError) as e:
+            raise ModelError(f"{d}: damaged or incompatible model: {type(e).__name__}: {e}") from None
+
+
+def _load_parser(path: Path) -> Any:
+    try:
+        from dcg.parse import UtteranceParser
+    except ImportError:
+        return None  # the model still grounds trees; ground() then says there is no parser
+    try:
+        return UtteranceParser.load(path)
+    except DCGError as e:
+        raise ModelError(f"{path}: cannot load the model's parser: {e}") from None

@@ -7,9 +7,9 @@ name: jem_two_drills
 frame: {front: +x, left: -y, up: -z}
 robot: astrobee
 objects:
-  - {id: jem, type: capsule, names: [jem, kibo, japanese experiment module], position: [10.94, -6.74, 4.85]}
-  - {id: harmony, type: capsule, names: [harmony, node 2, node two], position: [10.97, -0.01, 4.84]}
-  - {id: columbus, type: capsule, names: [columbus, european laboratory, european lab], position: [10.93, 4.6, 4.85]}
+  - {id: jem, type: capsule, names: [jem, kibo, japanese experiment module], position: [10.93, -7.295, 4.851]}
+  - {id: harmony, type: capsule, names: [harmony, node 2, node two], position: [9.914, 0.014, 4.843]}
+  - {id: columbus, type: capsule, names: [columbus, european laboratory, european lab], position: [10.925, 4.866, 4.849]}
   - {id: astrobee, type: robot, names: [astrobee, robot], in: harmony, position: [10.97, -0.5, 4.84]}
   - {id: laptop, type: laptop, in: jem, position: [11.0, -6.0, 4.8]}
   - {id: drill_1, type: drill, in: jem, position: [11.0, -6.6, 4.8]}

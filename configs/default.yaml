@@ -34,7 +34,7 @@ model:
 inference:
   beam_width: 4
   max_contexts: 16
-  prune_margin: 10.0
+  prune_margin: 5.0
 evaluation:
   train_accuracy_limit: 2000
 output_dir: runs/models/default

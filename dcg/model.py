@@ -67,7 +67,22 @@ class RowScoringModel(Protocol):
     ``log_proba(X)`` for the binary matrix X whose nonzeros are (rows[i], cols[i])
     (pairs unique). Lets inference skip building a CSR matrix per phrase."""
 
+    def linear_weights(self) -> tuple[np.ndarray, float]:
+        """:class:`LinearFactor`: the weight vector and the intercept."""
+        if self.coef_ is None:
+            raise ModelError("the factor model is not fitted")
+        return self.coef_, self.intercept_
+
     def log_proba_rows(self, rows: np.ndarray, cols: np.ndarray, n_rows: int) -> np.ndarray: ...
+
+
+@runtime_checkable
+class LinearFactor(Protocol):
+    """Optional: a model whose logit is ``X @ coef + intercept``; ``linear_weights()`` returns
+    (coef, intercept). Inference then scores phrases from factored features without
+    building matrices (:meth:`features.featurizer.Featurizer.linear_logits`)."""
+
+    def linear_weights(self) -> tuple[np.ndarray, float]: ...
 
 
 #: kind -> factory taking the config's ``model`` section (a mapping) and the seed.
@@ -235,6 +250,12 @@ class LogLinearFactorModel:
 
     def predict_proba(self, X: sparse.csr_matrix) -> np.ndarray:
         return np.exp(self.log_proba(X)[:, 1])
+
+    def linear_weights(self) -> tuple[np.ndarray, float]:
+        """:class:`LinearFactor`: the weight vector and the intercept."""
+        if self.coef_ is None:
+            raise ModelError("the factor model is not fitted")
+        return self.coef_, self.intercept_
 
     def log_proba_rows(self, rows: np.ndarray, cols: np.ndarray, n_rows: int) -> np.ndarray:
         """:class:`RowScoringModel` fast path: a sparse dot product as one bincount."""

@@ -464,6 +464,49 @@ class Featurizer:
         rows, cols, n_rows = self.phrase_rows(phrase, space, contexts, base)
         return rows_to_csr(rows, cols, n_rows, self.n_features)
 
+    def linear_logits(self, phrase: Phrase, space: SymbolSpace, contexts: Sequence[ChildContext],
+                      coef: np.ndarray, intercept: float) -> np.ndarray:
+        """w . f + b of every symbol under every context, (len(contexts), n_symbols), without
+        building the feature matrix: the same numbers as ``phrase_matrix(...) @ coef + b``.
+
+        A linear model's score is a sum over features, and T_LS features factor into
+        (language atom) x (symbol atom): summing the weights over the phrase's language
+        atoms first leaves one number per distinct symbol atom of the space, and each row
+        adds up its atoms' numbers (one bincount). The context features are built from the
+        union of the context's (row, child atom) entries, as in :meth:`phrase_rows`.
+        """
+        index = self._require_index()
+        t = self.tables(space)
+        n = len(space)
+        n_ctx = len(contexts)
+        full, ctx = self._language(phrase)
+        cols = index.lookup(pack(T_LS, full[:, None], t.uniq_atoms[None, :]))
+        per_atom = np.where(cols >= 0, coef[cols], 0.0).sum(axis=0)
+        base = np.bincount(t.sym_row, weights=per_atom[t.sym_local], minlength=n) + intercept
+        w_rows, w_atoms = self._world_entries(phrase, t)
+        if w_rows.size:
+            r, s_atoms, a = _cross(t, w_rows, w_atoms)
+            c = index.lookup(pack(T_WS, a, s_atoms))
+            keep = c >= 0
+            base += np.bincount(r[keep], weights=coef[c[keep]], minlength=n)
+        out = np.broadcast_to(base, (n_ctx, n)).copy()
+        entry_rows: list[np.ndarray] = []
+        entry_atoms: list[np.ndarray] = []
+        for k, context in enumerate(contexts):
+            r, a = self._context_entries(t, context)
+            if r.size:
+                entry_rows.append(r + k * n)
+                entry_atoms.append(a)
+        if entry_rows:
+            rows_k = np.concatenate(entry_rows)
+            atoms = np.concatenate(entry_atoms)
+            # _cross reads symbol atoms of space rows; carry the context shift through the entry index
+            r, s_atoms, e = _cross(t, rows_k % n, np.arange(rows_k.size))
+            c = index.lookup(pack(T_CS, ctx[None, :], s_atoms[:, None], atoms[e][:, None]))
+            w = np.where(c >= 0, coef[c], 0.0).sum(axis=1)
+            out += np.bincount(rows_k[e], weights=w, minlength=n_ctx * n).reshape(n_ctx, n)
+        return out
+
     def _require_index(self) -> FeatureIndex:
         if self.index is None:
             raise ModelError("the featurizer is not fitted; train a model first")

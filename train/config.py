@@ -44,7 +44,7 @@ TRAIN_SCHEMA: dict[str, Any] = {
     "inference": {
         "beam_width": 4,
         "max_contexts": 16,             # child-solution combinations scored per phrase
-        "prune_margin": 10.0,           # drop kept solutions this many nats below the best (.inf: none)
+        "prune_margin": 5.0,            # drop kept solutions this many nats below the best (.inf: none)
     },
     "evaluation": {
         "train_accuracy_limit": 2000,   # ground at most this many training examples for train accuracy

@@ -34,7 +34,7 @@ from dcg import __version__
 from dcg.corpus import SPACE_BUILDERS
 from dcg.errors import DCGError, ModelError
 from dcg.inference import Context, beam_search
-from dcg.model import FactorModel, RowScoringModel, load_model, save_model
+from dcg.model import FactorModel, LinearFactor, RowScoringModel, load_model, log_sigmoid_pair, save_model
 from dcg.space import SymbolSpace
 from dcg.symbols import Symbol
 from dcg.text import tokenize
@@ -131,7 +131,7 @@ class Grounder:
     """
 
     def __init__(self, featurizer: Featurizer, model: FactorModel, *, parser: Any = None,
-                 beam_width: int = 4, max_contexts: int = 16, prune_margin: float = 10.0,
+                 beam_width: int = 4, max_contexts: int = 16, prune_margin: float = 5.0,
                  space_builder: str = "astrobee",
                  config: Mapping[str, Any] | None = None, metadata: Mapping[str, Any] | None = None,
                  space_cache_size: int = 32):
@@ -150,6 +150,9 @@ class Grounder:
         self.beam_width = beam_width
         self.max_contexts = max_contexts
         self.prune_margin = float(prune_margin)
+        #: score linear models from factored features (same numbers, no matrices); False
+        #: forces the generic path through the feature matrix, as a neural model takes it.
+        self.fast_linear = True
         self.space_builder = space_builder
         self.config = dict(config or {})
         self.metadata = dict(metadata or {})
@@ -191,9 +194,14 @@ class Grounder:
         n = len(space)
         featurizer, model = self.featurizer, self.model
 
+        linear = isinstance(model, LinearFactor) and self.fast_linear
         fast = isinstance(model, RowScoringModel)
 
         def scorer(i: int, phrase: Phrase, contexts: Sequence[Context]) -> np.ndarray:
+            if linear:
+                coef, intercept = model.linear_weights()  # type: ignore[attr-defined]
+                z = featurizer.linear_logits(phrase, space, contexts, coef, intercept)
+                return log_sigmoid_pair(z.ravel()).reshape(len(contexts), n, 2)
             base = featurizer.phrase_base(phrase, space)
             if fast:
                 rows, cols, n_rows = featurizer.phrase_rows(phrase, space, contexts, base)
@@ -318,7 +326,7 @@ class Grounder:
             inference = doc.get("inference", {})
             return cls(featurizer, model, parser=parser, beam_width=int(inference.get("beam_width", 4)),
                        max_contexts=int(inference.get("max_contexts", 16)),
-                       prune_margin=float(inference.get("prune_margin", 10.0)),
+                       prune_margin=float(inference.get("prune_margin", 5.0)),
                        space_builder=doc.get("space_builder", "astrobee"),
                        config=doc.get("config"), metadata=doc.get("metadata"))
         except ModelError:

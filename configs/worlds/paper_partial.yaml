@@ -1,6 +1,7 @@
 # The seed paper's world with partial knowledge: JEM, Harmony and Columbus
-# exist, but the robot does not know Harmony is connected to Columbus; Astrobee in the JEM near its dock; a laptop with a
-# drill to its left and a camera to its right.
+# exist, but the robot does not know Harmony is connected to Columbus;
+# Astrobee in the JEM near its dock; a laptop with a drill to its left and a
+# camera to its right.
 # Positions: ISS analysis frame of the Astrobee simulator (+x forward,
 # +y starboard, +z nadir; metres), so "left" is -y and "up" is -z.
 # Capsule positions are the volume centroids of the modules' keep-in boxes

@@ -5,12 +5,15 @@ training trees after binarisation with :meth:`nltk.Tree.chomsky_normal_form`
 (right factored, horizontal Markov order ``horz``, parent annotation order
 ``vert``); unary rules (``NP -> NNS``, ``NP -> NP``) are kept, not collapsed. A
 synthetic start symbol ``TOP -> <root label>`` learns which labels head a
-sentence. Parsing is our own exact Viterbi CKY over that grammar (binary rules,
-a precomputed max-product unary closure, lexical rules), which finds the same
-best tree as :class:`nltk.ViterbiParser` but about two orders of magnitude
-faster; trees are de-binarised exactly as
+sentence. Defaults (``horz=1, vert=2``) were chosen by 5-fold bracket F1 on the
+h2sl corpora and the Astrobee corpus. When the main grammar has no parse, a
+coarser back-off grammar (``horz=0, vert=0``, induced from the same trees) is
+tried. Parsing is our own exact Viterbi CKY over those grammars (binary rules,
+a precomputed max-product unary closure, lexical rules): it finds a best tree of
+the same probability as :class:`nltk.ViterbiParser` (ties aside) 30-120 times
+faster (0.05-0.35 ms against 2-43 ms for 5-13 words); trees are de-binarised as
 :meth:`nltk.Tree.un_chomsky_normal_form` does. An LRU cache maps token tuples to
-trees (parse trees are immutable).
+trees (parse trees are immutable; a hit costs about 2 us).
 
 Words. Utterances are tokenised with :func:`dcg.text.tokenize` (lower case,
 sentence punctuation dropped) and *every token stays a leaf*: the corpus keeps
@@ -33,8 +36,11 @@ changes how a token is *looked up*, never the leaf:
   find, and tagged words). A parse never raises for non-empty input; an empty
   utterance is a :class:`dcg.errors.DCGError`.
 
-The saved model (``save(dir)``) is pure JSON: the PCFG's productions and
-probabilities plus the count tables of the unknown-word model.
+The saved model (``save(dir)``) is pure JSON (``parser.json``: each PCFG's
+productions and probabilities, the lexicon counts and the unknown-word model;
+``grammar.pcfg`` is a readable copy). Loading compiles the tables straight from
+the JSON without importing nltk (about 2 s to import); :attr:`grammars` builds
+the :class:`nltk.PCFG` objects on first use.
 """
 
 from __future__ import annotations

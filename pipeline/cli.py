@@ -18,7 +18,7 @@ from dcg.errors import DCGError
 #: Subcommand modules, in the order ``dcg --help`` lists them.
 COMMAND_MODULES = (
     "run", "world", "corpus", "train", "evaluate", "ground", "synth",
-    "scenario", "chat", "sweep", "bench",
+    "scenario", "chat", "sweep",
 )
 
 

@@ -39,7 +39,7 @@ import heapq
 import itertools
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable, Iterator, Sequence
+from typing import Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
@@ -195,7 +195,9 @@ def losing_states(spec, result) -> tuple[str, ...] | None:
     env = getattr(result, "env_winning", None)
     if env is None or spec is None:
         return None
-    enc = spec.encoding()
+    from .specwriter import PropositionEncoding
+
+    enc = PropositionEncoding(spec)
     out = []
     try:
         for c in spec.capsules:
@@ -446,6 +448,8 @@ def plan_text(world: World, goal: Goal, repair: Repair) -> str:
 
 
 def open_question(world: World, goal: Goal) -> Question:
+    if world.robot_capsule is None:
+        return Question(OPEN, "I don't know which capsule I am in. Which capsule am I in?", None, None, goal)
     if goal.action == PICKUP and outermost_unplaced(world, goal.target) is not None:
         o = outermost_unplaced(world, goal.target)
         text = f"I don't know where {object_phrase(world, o)} is. Which capsule is it in?"

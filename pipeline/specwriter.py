@@ -43,11 +43,22 @@ Formulas, for capsules ``C``, neighbours ``N(c)`` and the command's target
                   holding_o' -> (holding_o | (pickup_o & in_p))
     SYS_TRANS     pickup_o' -> (in_p' & go_p')          (pick up only while stopped in p)
                   (in_p' & holding_o') -> go_p'        (replaces in_t' -> go_t')
-    ENV_LIVENESS  !(pickup_o & in_p) | holding_o'
+    ENV_LIVENESS  !pickup_o | !in_p | holding_o'
     SYS_LIVENESS  in_p & holding_o
 
 (if ``o``'s capsule is unknown, ``SYS_TRANS`` has ``!pickup_o'`` and the spec
-is unrealizable: :mod:`pipeline.repair` asks where it is).
+is unrealizable: :mod:`pipeline.repair` asks where it is). If the robot's own
+capsule is unknown, ``ENV_INIT`` is "exactly one ``in_c``" and ``SYS_INIT``
+``in_c -> go_c``: with the robotics initial semantics the controller must
+then win from every capsule.
+
+Why "at the goal, stay": ``[]<> goal`` alone lets a strategy leave the goal
+and come back (the cooperative strategy of a pickup does wander); the
+guarantee makes the goal a terminal state, as the executive expects.
+
+Sizes: "exactly one" is pairwise up to 4 variables and a divide-and-conquer
+formula of size O(N log N) above; every formula's BDD is polynomial in the
+synthesiser's variable order (all inputs before all outputs).
 
 Why this environment liveness: it is the LTLMoP "progress" assumption for
 non-instantaneous moves, "infinitely often the commanded capsule is the one
@@ -62,6 +73,7 @@ completing. The pickup assumption has the same shape.
 
 from __future__ import annotations
 
+import gc
 import math
 import re
 import time
@@ -114,12 +126,14 @@ def display_name(world: World, object_id: str) -> str:
     obj = world[object_id]
     names = obj.all_names()
     first = names[0]
-    words = []
-    for w in first.split():
-        if _is_acronym(w, names[1:]) or (len(w) <= 2 and w.isalpha() and w not in _SMALL_WORDS):
-            words.append(w.upper())
-        elif w in _SMALL_WORDS and words:
+    words: list[str] = []
+    parts = first.split()
+    for i, w in enumerate(parts):
+        inner = 0 < i < len(parts) - 1
+        if w in _SMALL_WORDS and inner:
             words.append(w)
+        elif _is_acronym(w, names[1:]) or (len(w) <= 2 and w.isalpha()):
+            words.append(w.upper())
         else:
             words.append(w[:1].upper() + w[1:])
     return " ".join(words)
@@ -413,43 +427,48 @@ def prefix(f: Node) -> str:
     return " ".join(out)
 
 
-def _prefix(f: Node, out: list[str]) -> None:
-    kind = f[0]
-    if kind == "v":
-        out.append(f[1])
-    elif kind == "k":
-        out.append("1" if f[1] else "0")
-    elif kind == "!":
-        out.append("!")
-        _prefix(f[1], out)
-    elif kind in ("&", "|"):
-        out.extend(kind * (len(f[1]) - 1))
-        for g in f[1]:
-            _prefix(g, out)
-    elif kind == "->":
-        out.extend(("|", "!"))
-        _prefix(f[1], out)
-        _prefix(f[2], out)
-    elif kind == "=c":
-        _, var, primed, value = f
-        lits = [(V(_bit(var, k, primed)) if value >> k & 1 else Not(V(_bit(var, k, primed))))
-                for k in range(len(var.bits))]
-        _prefix(And(*lits), out)
-    elif kind == "=v":
-        _, a, pa, b, pb = f
-        n = len(a.bits)
-        out.extend("&" * (n - 1))
-        for k in range(n):
-            out.extend(("!", "^", _bit(a, k, pa), _bit(b, k, pb)))
-    elif kind == "<c":
-        _, var, primed, bound = f
-        # MSB first: bound bit 1 -> (!b | rest); bound bit 0 -> (!b & rest); base: 0 (strict)
-        toks = ["0"]
-        for k in range(len(var.bits)):
-            toks = (["|", "!"] if bound >> k & 1 else ["&", "!"]) + [_bit(var, k, primed)] + toks
-        out.extend(toks)
-    else:  # pragma: no cover
-        raise ValueError(f"unknown formula node {kind!r}")
+def _prefix(root: Node, out: list[str]) -> None:
+    """Prefix tokens of ``root`` (iterative: the if-then-else chains are N levels deep)."""
+    stack: list[Node] = [root]
+    push = stack.append
+    emit = out.append
+    while stack:
+        f = stack.pop()
+        kind = f[0]
+        if kind == "v":
+            emit(f[1])
+        elif kind == "k":
+            emit("1" if f[1] else "0")
+        elif kind == "!":
+            emit("!")
+            push(f[1])
+        elif kind in ("&", "|"):
+            out.extend(kind * (len(f[1]) - 1))
+            stack.extend(reversed(f[1]))
+        elif kind == "->":
+            out.extend(("|", "!"))
+            push(f[2])
+            push(f[1])
+        elif kind == "=c":
+            _, var, primed, value = f
+            push(And(*((V(_bit(var, k, primed)) if value >> k & 1 else Not(V(_bit(var, k, primed))))
+                       for k in range(len(var.bits)))))
+        elif kind == "=v":
+            _, a, pa, b, pb = f
+            n = len(a.bits)
+            out.extend("&" * (n - 1))
+            for k in range(n):   # a <-> b as | & a b & ! a ! b (no '^': every slugs version reads it)
+                x, y = _bit(a, k, pa), _bit(b, k, pb)
+                out.extend(("|", "&", x, y, "&", "!", x, "!", y))
+        elif kind == "<c":
+            _, var, primed, bound = f
+            # MSB first: bound bit 1 -> (!b | rest); bound bit 0 -> (!b & rest); base: 0 (strict)
+            toks = ["0"]
+            for k in range(len(var.bits)):
+                toks = (["|", "!"] if bound >> k & 1 else ["&", "!"]) + [_bit(var, k, primed)] + toks
+            out.extend(toks)
+        else:  # pragma: no cover
+            raise ValueError(f"unknown formula node {kind!r}")
 
 
 _PREC = {"v": 9, "k": 9, "=c": 9, "=v": 9, "<c": 9, "!": 8, "&": 4, "|": 3, "->": 1}
@@ -507,6 +526,7 @@ class Formula:
     node: Node
     comment: str = ""
     structured: bool = True     # False: slugs' compiler adds it from the integer declaration
+    deep: bool = False          # nested too deeply for infix: written in prefix form
 
 
 @dataclass(frozen=True)
@@ -523,7 +543,7 @@ class RobotSpec:
     goal: Goal
     encoding_name: str
     capsules: tuple[str, ...]
-    input_names: Mapping[str, str]       # capsule id -> in_ prop (one-hot) ; "" for binary
+    input_names: Mapping[str, str]       # capsule id -> in_ prop (one-hot; empty for binary)
     output_names: Mapping[str, str]      # capsule id -> go_ prop (one-hot)
     pickup: Mapping[str, tuple[str, str]] = field(default_factory=dict)  # object -> (pickup_o, holding_o)
     loc: IntVar | None = None
@@ -588,7 +608,23 @@ class RobotSpec:
 
 def write_spec(world: World, goal: Goal | Symbol, *, encoding: str = ONE_HOT,
                kripke: KripkeStructure | None = None) -> RobotSpec:
-    """Translate ``world`` and the command into a GR(1) spec (formulas: module docstring)."""
+    """Translate ``world`` and the command into a GR(1) spec (formulas: module docstring).
+
+    Raises :class:`CommandError` for a command the world cannot support. The
+    cyclic garbage collector is paused meanwhile (the formula trees are
+    acyclic tuples; a full collection of a large heap would dominate the time).
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return _write_spec(world, goal, encoding, kripke)
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _write_spec(world: World, goal: Goal | Symbol, encoding: str,
+                kripke: KripkeStructure | None) -> RobotSpec:
     from pipeline.synthesis import GR1Spec, IntegerVariable
 
     t0 = time.perf_counter()
@@ -725,8 +761,9 @@ def write_spec(world: World, goal: Goal | Symbol, *, encoding: str = ONE_HOT,
 
     # --- liveness ---------------------------------------------------------------------
     if encoding == ONE_HOT:
-        add(Formula("env_liveness", completed_move([at(c, True) for c in caps], [cmd(c) for c in caps]),
-                    "a commanded move eventually completes"))
+        live = completed_move([at(c, True) for c in caps], [cmd(c) for c in caps])
+        add(Formula("env_liveness", live, "a commanded move eventually completes",
+                    deep=len(caps) > STRUCTURED_DEPTH_LIMIT // 2 and depth(live) > STRUCTURED_DEPTH_LIMIT))
     else:
         add(Formula("env_liveness", ("=v", loc, True, go, False),
                     "a commanded move eventually completes"))
@@ -788,7 +825,7 @@ def _structured_text(world, goal, encoding, inputs, outputs, loc, go, pickup, fs
         out.extend(outputs)
     out.append("")
     for section, header in _HEADERS.items():
-        lines = [infix(f.node) if depth(f.node) <= STRUCTURED_DEPTH_LIMIT else prefix(f.node)
+        lines = [prefix(f.node) if f.deep else infix(f.node)
                  for f in fs if f.section == section and f.structured]
         if not lines:
             continue

@@ -40,16 +40,16 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable, Mapping, Sequence
+from typing import Any, Callable, Iterable, Sequence
 
 from dcg.errors import WorldError
 from dcg.space import is_container
 from dcg.symbols import Symbol
 from dcg.world import World
 
-from .repair import (CONFIRM_MOVE, CONNECTION, LOCATION, OPEN, Diagnosis, Question, Repair,
+from .repair import (CONFIRM_MOVE, OPEN, Diagnosis, Question, Repair,
                      RepairSession, apply_fact, diagnose, fact_text, oriented, plan_text)
-from .specwriter import (NAVIGATE, ONE_HOT, PICKUP, CommandError, Goal, RobotSpec, display_name,
+from .specwriter import (BINARY, NAVIGATE, ONE_HOT, CommandError, Goal, RobotSpec, display_name,
                          object_phrase, write_spec)
 
 #: Reply kinds.
@@ -60,6 +60,11 @@ REFUSED = "refused"
 NOT_UNDERSTOOD = "not_understood"
 CANCELLED = "cancelled"
 UNREALIZABLE = "unrealizable"     # only with repair=False
+
+#: Repairs of stations with more capsules are verified in the binary encoding (``verify_encoding="auto"``).
+VERIFY_BINARY_ABOVE = 12
+#: ``encoding="auto"``: one-hot (the paper's) up to this many capsules, binary above.
+AUTO_BINARY_ABOVE = 12
 INFO = "info"
 
 
@@ -123,13 +128,16 @@ class StateController:
 
     ``run_dir``: specifications are written to ``run_dir/specs`` as
     ``NNN_<action>_<target>_<encoding>.slugsin`` and ``.structuredslugs``.
+    ``encoding``: ``"onehot"`` (the paper's), ``"binary"`` or ``"auto"`` (one-hot up
+    to :data:`AUTO_BINARY_ABOVE` capsules).
     ``synthesize``: the synthesiser (default :func:`pipeline.synthesis.synthesize`),
     called as ``synthesize(spec, robotics_init=True, cooperative=True)``.
     """
 
     def __init__(self, world: World, *, run_dir: str | Path | None = None, encoding: str = ONE_HOT,
                  synthesize: Callable[..., Any] | None = None, repair: bool = True,
-                 max_repairs: int = 25, predict_route: bool = True):
+                 max_repairs: int = 25, predict_route: bool = True,
+                 verify_encoding: str | None = "auto"):
         if synthesize is None:
             from pipeline.synthesis import synthesize as synthesize
         self._world = world
@@ -139,12 +147,36 @@ class StateController:
         self.repair_enabled = repair
         self.max_repairs = max_repairs
         self.predict_route = predict_route
+        #: Encoding of the specs that verify candidate repairs: the same semantics in either
+        #: encoding; "auto" uses the binary one above VERIFY_BINARY_ABOVE capsules (much faster
+        #: to synthesise), else the controller's. The accepted repair is then synthesised in
+        #: the controller's encoding anyway.
+        self.verify_encoding = verify_encoding
         self.history: list[Reply] = []
         self._session: RepairSession | None = None
         self._question: Question | None = None
         self._deferred: Symbol | None = None       # a command waiting for a confirmation
+        self._suspended: Question | None = None    # a repair question set aside by a confirmation
         self._ruled_out: set[Symbol] = set()       # facts the operator said are false
         self._n_specs = 0
+
+    def warm_up(self) -> float:
+        """Synthesise a two-capsule spec once (imports, BDD library); returns seconds taken.
+
+        The first synthesis in a process pays for loading the BDD library; call
+        this before the first command to keep that out of its timings.
+        """
+        from dcg.world import WorldObject, validate_world
+
+        t0 = time.perf_counter()
+        tiny = validate_world(World(name="warm_up", objects=(
+            WorldObject(id="a", type="capsule"), WorldObject(id="b", type="capsule"),
+            WorldObject(id="robot", type="robot", inside="a")), connections=frozenset({("a", "b")}),
+            robot="robot"))
+        for enc in {self._encoding_for(self._world), BINARY}:
+            spec = write_spec(tiny, Goal(NAVIGATE, "b"), encoding=enc)
+            self._synthesize(spec.gr1, robotics_init=True, cooperative=True)
+        return time.perf_counter() - t0
 
     # --- state ------------------------------------------------------------------------
     @property
@@ -218,6 +250,8 @@ class StateController:
             if r.status == "refused":
                 return self._keep_question(Reply(REFUSED, r.text))
             if r.status == "ask":
+                if self._question is not None and self._question.kind != CONFIRM_MOVE:
+                    self._suspended = self._question     # asked again after the confirmation
                 self._question = r.question
                 self._deferred = acts[0] if acts else None
                 prefix = " ".join(texts)
@@ -232,7 +266,8 @@ class StateController:
         if changed:
             self._world = world
         if self._question is not None and self._question.kind == CONFIRM_MOVE:
-            self._question = None
+            self._question, self._suspended = self._suspended, None   # superseded by new input
+            self._deferred = None
         prefix = " ".join(texts)
         if acts:
             return self._command(acts[0], prefix, changed, timings)
@@ -282,8 +317,12 @@ class StateController:
         if sym.cls == "located":
             o, p = args
             if o == world.robot:
-                return _Decl("refused", "I know which capsule I am in from my own sensors, so I did not "
-                                        "change my position.")
+                if world.robot_capsule is not None or not world[p].is_capsule:
+                    return _Decl("refused", "I know which capsule I am in from my own sensors, so I did "
+                                            "not change my position.")
+                d = _Decl("ok", f"Understood: I am in {display_name(world, p)}.", changed=True)
+                d.world = world.with_location(o, p)  # type: ignore[attr-defined]
+                return d
             if world[o].is_capsule:
                 return _Decl("refused", f"{display_name(world, o)} is a capsule; capsules are not inside "
                                         f"anything.")
@@ -339,12 +378,12 @@ class StateController:
     def _plan(self, goal: Goal, prefix: str, changed: bool, timings: dict[str, float]) -> Reply:
         world = self._world
         t0 = time.perf_counter()
-        spec = write_spec(world, goal, encoding=self.encoding)
+        spec = write_spec(world, goal, encoding=self._encoding_for(world))
         timings["spec_ms"] = _ms(time.perf_counter() - t0)
         paths: dict[str, Path] = {}
         if self.run_dir is not None:
             self._n_specs += 1
-            stem = f"{self._n_specs:03d}_{goal.slug}_{self.encoding}"
+            stem = f"{self._n_specs:03d}_{goal.slug}_{spec.encoding_name}"
             paths = spec.write(self.run_dir / "specs", stem)
         result = self._synthesize(spec.gr1, robotics_init=True, cooperative=True)
         st = getattr(result, "timings", {}) or {}
@@ -379,8 +418,16 @@ class StateController:
                      question=q, goal=goal, spec=spec, synthesis=result, diagnosis=diagnosis,
                      repair=q.repair)
 
+    def _encoding_for(self, world: World) -> str:
+        if self.encoding == "auto":
+            return BINARY if len(world.capsule_ids) > AUTO_BINARY_ABOVE else ONE_HOT
+        return self.encoding
+
     def _verify(self, world: World, goal: Goal) -> bool:
-        spec = write_spec(world, goal, encoding=self.encoding)
+        enc = self.verify_encoding
+        if enc == "auto":
+            enc = BINARY if len(world.capsule_ids) > VERIFY_BINARY_ABOVE else self._encoding_for(world)
+        spec = write_spec(world, goal, encoding=enc or self._encoding_for(world))
         return bool(self._synthesize(spec.gr1, robotics_init=True, cooperative=True).realizable)
 
     # --- answers ---------------------------------------------------------------------------
@@ -390,7 +437,7 @@ class StateController:
         if q is None:
             return Reply(INFO, "I have not asked anything.")
         if q.kind == CONFIRM_MOVE:
-            self._question = None
+            self._question, self._suspended = self._suspended, None
             deferred, self._deferred = self._deferred, None
             o, p = q.fact.args
             if yes:
@@ -460,6 +507,8 @@ def _plan_words(world: World, goal: Goal, route: Sequence[str]) -> str:
             return f"I am already in {display_name(world, goal.target)}."
         via = f" Route: {' → '.join(names)}." if len(names) > 1 else ""
         return f"I can go to {display_name(world, goal.target)}.{via}"
+    if len(names) == 1:
+        return f"I can {goal.describe(world)} here in {names[0]}."
     via = f" Route: {' → '.join(names)}." if len(names) > 1 else ""
     return f"I can {goal.describe(world)}.{via}"
 

@@ -7,9 +7,10 @@ import time
 from dataclasses import replace
 
 import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 from dcg.symbols import Symbol, parse_symbol
-from pipeline.specwriter import (BINARY, ONE_HOT, CommandError, Goal, PropositionEncoding, build_kripke,
+from pipeline.specwriter import (BINARY, ONE_HOT, CommandError, PropositionEncoding, build_kripke,
                                  display_name, random_station, write_spec)
 from pipeline.synthesis import load_spec, parse_slugsin, parse_structuredslugs, synthesize, write_slugsin
 from pipeline.synthesis.bdd import get_manager
@@ -302,3 +303,51 @@ def test_spec_writing_is_fast(paper_full, encoding):
     assert _median_ms(paper_full, NAV_COLUMBUS, encoding) < 5.0            # paper: 2.0 s
     big = random_station(100, seed=0)
     assert _median_ms(big, Symbol.make("action", "navigate", "c99"), encoding, runs=3) < 100.0
+
+
+# --- properties over random stations ----------------------------------------------------------------
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(n=st.integers(1, 12), seed=st.integers(0, 1000), encoding=st.sampled_from([ONE_HOT, BINARY]),
+       pickup=st.booleans())
+def test_random_stations_round_trip_and_structured_agrees(n, seed, encoding, pickup):
+    world = random_station(n, seed=seed, objects=1)
+    cmd = Symbol.make("action", "pickup", "tool0") if pickup else Symbol.make("action", "navigate", f"c{n - 1}")
+    spec = write_spec(world, cmd, encoding=encoding)
+    assert same_spec(parse_slugsin(write_slugsin(spec.gr1)), spec.gr1)
+    assert same_game(spec.gr1, parse_structuredslugs(spec.structuredslugs))
+    # only the operators every slugs version reads
+    for section in SECTIONS[2:]:
+        for line in getattr(spec.gr1, section):
+            assert not set(line.split()) & {"^", "$", "?"}
+    # connected stations: every command is realizable
+    assert synthesize(spec.gr1, robotics_init=True, cooperative=True).realizable
+
+
+# --- the environment liveness under cooperative semantics ------------------------------------------
+
+def test_environment_can_always_satisfy_its_liveness(paper_full):
+    """From every position the robot can be in, some allowed environment move satisfies the
+    assumption: the system can never force a violation (no vacuous realizability)."""
+    spec = write_spec(paper_full, PICK_DRILL)
+    game = build_game(spec.gr1, fresh_manager=True)
+    mgr = game.mgr
+    K = spec.kripke
+    for c in K.states:
+        for d in K.successors[c]:          # sensed in c, commanding a move to d (or staying)
+            for holding in (False, True):
+                for pick in (False, True):
+                    pos = {f"in_{e}": e == c for e in K.states}
+                    pos.update({f"go_{e}": e == d for e in K.states})
+                    pos.update({"holding_drill": holding, "pickup_drill": pick})
+                    cube = mgr.restrict(game.env_trans, pos)
+                    for a in game.env_liveness:
+                        assert mgr.restrict(game.env_trans & a, pos) != mgr.false, (c, d, holding, pick)
+                    assert cube != mgr.false
+
+
+def test_the_liveness_assumption_is_needed(paper_full):
+    """Without it the environment may hold the robot in JEM forever: unrealizable."""
+    spec = write_spec(paper_full, NAV_COLUMBUS).gr1
+    assert synthesize(spec, robotics_init=True, cooperative=True).realizable
+    assert not synthesize(spec.with_formulas(env_liveness=()), robotics_init=True, cooperative=True).realizable

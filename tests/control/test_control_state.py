@@ -67,7 +67,7 @@ def test_demo1_full_knowledge_is_realizable_and_flies_jem_harmony_columbus(paper
     for key in ("grounding_ms", "spec_ms", "realizability_ms", "strategy_ms", "synthesis_ms", "total_ms"):
         assert key in r.timings
     assert r.timings["grounding_ms"] == 12.5
-    assert r.timings["spec_ms"] < 5.0
+    assert r.timings["spec_ms"] < 50.0      # the strict limit is tested on medians in test_control_specwriter
 
 
 def test_demo2_partial_knowledge_is_unrealizable_with_explanation_and_question(paper_partial):
@@ -148,14 +148,46 @@ def test_repair_that_needs_two_facts(iss_cut):
     assert r.kind == PLAN and r.route == ("jem", "harmony", "us_lab", "node1", "node3")
 
 
-def test_no_rules_the_candidate_out_and_the_next_is_asked(iss_cut):
-    sc = StateController(iss_cut)
-    first = sc.handle(G("action(navigate,node3)")).question
+def ring_world():
+    """Four modules on a square, 6 m sides: the robot in A, only A-B known, target D.
+
+    Plausible hatches are the square's sides (its diagonals pass through the centre
+    of the circle on them, so they are no Gabriel edges): D is reached by A-D or B-C + C-D.
+    """
+    from dcg.world import World, WorldObject, validate_world
+    caps = [("a", (0.0, 0.0, 0.0)), ("b", (6.0, 0.0, 0.0)), ("c", (6.0, 6.0, 0.0)), ("d", (0.0, 6.1, 0.0))]
+    objs = [WorldObject(id=i, type="capsule", names=(f"module {i}",), position=p) for i, p in caps]
+    objs.append(WorldObject(id="astrobee", type="robot", inside="a"))
+    return validate_world(World(name="ring", objects=tuple(objs), connections=frozenset({("a", "b")}),
+                                robot="astrobee"))
+
+
+def test_no_rules_the_candidate_out_and_the_next_is_asked():
+    world = ring_world()
+    sc = StateController(world)
+    r = sc.handle(G("action(navigate,d)"))
+    assert r.question.text == "Is Module A connected to Module D?"
     r = sc.answer(False)
-    assert r.kind == QUESTION and r.text.startswith("All right: Harmony is not connected to US Lab.")
-    assert r.question.fact != first.fact
-    assert r.question.text == "Is Columbus connected to US Lab?"     # next physically plausible hatch
-    assert not sc.world.is_connected("harmony", "us_lab")
+    assert r.kind == QUESTION and r.text.startswith("All right: Module A is not connected to Module D.")
+    assert "If Module B is connected to Module C and Module C is connected to Module D, I could go to " \
+           "Module D." in r.text
+    assert r.question.text == "Is Module B connected to Module C?"
+    assert sc.world is world
+    assert sc.answer(True).question.text == "Is Module C connected to Module D?"
+    r = sc.answer(True)
+    assert r.kind == PLAN and r.route == ("a", "b", "c", "d")
+
+
+def test_no_on_the_iss_asks_the_next_plausible_hatch(iss_cut):
+    from pipeline.repair import best_repair
+    sc = StateController(iss_cut)
+    assert sc.handle(G("action(navigate,node3)")).question.text == "Is Harmony connected to US Lab?"
+    r = sc.answer(True)
+    assert r.question.text == "Is US Lab connected to Unity?"
+    r = sc.answer(False)
+    expected = best_repair(sc.world, sc.pending_goal, {Symbol.make("connected", "node1", "us_lab")})
+    assert r.kind == QUESTION and r.question.fact == expected.facts[0]
+    assert r.question.fact != Symbol.make("connected", "node1", "us_lab")
 
 
 def test_running_out_of_candidates_asks_an_open_question(paper_partial):
@@ -226,6 +258,30 @@ def test_repair_on_a_30_capsule_station_is_fast():
             break
         r = sc.answer(True)
     assert r.kind == PLAN and r.route[-1] == far
+
+
+def test_one_hot_repair_on_a_30_capsule_station_verifies_in_the_binary_encoding():
+    from pipeline.repair import reachable
+    from pipeline.specwriter import random_station
+    world = random_station(30, seed=5, extra_edges=0.0)
+    far = reachable(world, "c0")[-1]
+    cut = next((a, b) for a, b in world.connections if far in (a, b))
+    seen = []
+
+    def synth(spec, **kw):
+        from pipeline.synthesis import synthesize
+        seen.append(bool(spec.integers))
+        return synthesize(spec, **kw)
+    sc = StateController(world.without_connection(*cut), synthesize=synth)
+    r = sc.handle(G(f"action(navigate,{far})"))
+    assert r.kind == QUESTION and seen == [False, True]        # the command one-hot, the check binary
+    assert r.timings["repair_ms"] < 2000
+
+
+def test_warm_up(paper_full):
+    sc = StateController(paper_full)
+    assert sc.warm_up() > 0
+    assert sc.handle(GO_COLUMBUS).kind == PLAN
 
 
 # --- bad input ------------------------------------------------------------------------------------
@@ -324,3 +380,39 @@ def test_robot_moved_updates_the_start_of_the_next_spec(paper_full):
     sc.robot_moved("columbus")
     r = sc.handle(G("action(navigate,jem)"))
     assert r.route == ("columbus", "harmony", "jem")
+
+
+def test_unknown_robot_capsule(paper_partial):
+    objs = tuple(replace(o, inside=None) if o.id == "astrobee" else o for o in paper_partial.objects)
+    sc = StateController(replace(paper_partial, objects=objs))
+    r = sc.handle(GO_COLUMBUS)
+    assert r.kind == QUESTION and "I don't know which capsule I am in" in r.text
+    r = sc.handle(G("located(astrobee,jem)"))
+    assert r.world_changed and r.text.startswith("Understood: I am in JEM.")
+    assert r.question.text == "Is Harmony connected to Columbus?"       # the command is replanned
+    assert sc.handle(G("located(astrobee,harmony)")).kind == REFUSED     # now the sensors know
+
+
+def test_unknown_robot_capsule_in_a_connected_station_is_realizable_from_anywhere(paper_full):
+    objs = tuple(replace(o, inside=None) if o.id == "astrobee" else o for o in paper_full.objects)
+    r = StateController(replace(paper_full, objects=objs)).handle(GO_COLUMBUS)
+    assert r.kind == PLAN and r.route == ()
+
+
+def test_auto_encoding_picks_binary_for_big_stations(paper_full, tmp_path):
+    from pipeline.specwriter import random_station
+    assert StateController(paper_full, encoding="auto").handle(GO_COLUMBUS).spec.encoding_name == "onehot"
+    big = random_station(20, seed=2)
+    r = StateController(big, encoding="auto", run_dir=tmp_path).handle(G("action(navigate,c19)"))
+    assert r.kind == PLAN and r.spec.encoding_name == "binary"
+    assert r.spec_paths["slugsin"].name == "001_navigate_c19_binary.slugsin"
+
+
+def test_a_confirmation_sets_the_repair_question_aside(paper_partial):
+    sc = StateController(paper_partial)
+    sc.handle(GO_COLUMBUS)
+    r = sc.handle(G("located(drill,harmony)"))
+    assert r.question.kind == CONFIRM_MOVE
+    r = sc.answer(False)
+    assert r.text.endswith("I still need to know: Is Harmony connected to Columbus?")
+    assert sc.answer(True).kind == PLAN

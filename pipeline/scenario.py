@@ -38,7 +38,7 @@ SCENARIO_SCHEMA: dict[str, Any] = {
     "simulation": {"enabled": True,
                    "flight_mode": Choice("nominal", ("nominal", "quiet", "difficult", "precision")),
                    "faults": Open({}), "station": None},
-    "encoding": Choice("onehot", ("onehot", "binary")),
+    "encoding": Choice("onehot", ("onehot", "binary", "auto")),
     "output_dir": "runs/scenarios/default",
     "mlflow": {"experiment": "dcg-scenarios", "tracking_uri": None},
     "scenarios": [],

@@ -306,10 +306,10 @@ def _oracle(question: str | None, station: GeneratedStation, world: World) -> bo
 
 
 def run_one(sc: SuiteScenario, grounder: Any, params: Mapping[str, Any], run_dir: Path | None,
-            save: bool) -> SuiteOutcome:
+            save: bool, encoding: str = "auto") -> SuiteOutcome:
     station = Station.from_mapping(sc.station.mapping(sc.world.robot_capsule), source=f"<suite {sc.index}>")
     session = Session(grounder, sc.world, run_dir=run_dir if save else None,
-                      simulation=SimulationOptions(station=station), save_missions=save)
+                      simulation=SimulationOptions(station=station), save_missions=save, encoding=encoding)
     turns: list[Turn] = []
     grounded_right = True
     first_realizable: bool | None = None
@@ -411,7 +411,7 @@ def run_suite_file(cfg: Mapping[str, Any], *, use_mlflow: bool = True, log: Call
         outcomes = []
         for sc in tqdm(scenarios, desc="suite", unit="scenario", disable=not progress):
             outcomes.append(run_one(sc, grounder, params, out / f"{sc.index:03d}",
-                                    save=sc.index < params["save_missions"]))
+                                    save=sc.index < params["save_missions"], encoding=cfg["encoding"]))
         report = summarise(outcomes, time.perf_counter() - t0)
         report["params"] = params
         report["templates"] = {k: len(v) for k, v in templates.items()}

@@ -7,6 +7,8 @@ name: suite
 model:
   dir: runs/models/default
   train_config: configs/default.yaml
+# one-hot for small stations, the binary location encoding for large ones
+encoding: auto
 output_dir: runs/scenarios/suite
 mlflow:
   experiment: dcg-scenarios

@@ -37,7 +37,8 @@ Context = tuple[tuple[int, ...], ...]
 
 class PhraseScorer(Protocol):
     def __call__(self, index: int, phrase: Phrase, contexts: Sequence[Context]) -> np.ndarray:
-        """Log-probabilities (len(contexts), n_symbols, 2): [..., 0] false, [..., 1] true."""
+        """Either log-probabilities (len(contexts), n_symbols, 2), [..., 0] false and
+        [..., 1] true, or logits log p(true) - log p(false), (len(contexts), n_symbols)."""
         ...
 
 
@@ -94,13 +95,37 @@ def _flip_candidates(log_true: np.ndarray, log_false: np.ndarray, k: int
     if m <= 0:
         empty = np.zeros(cost.shape[:-1] + (0,), dtype=np.int64)
         return best, base, empty, empty.astype(float)
-    if m < cost.shape[-1]:
-        cheap = np.argpartition(cost, m - 1, axis=-1)[..., :m]
+    flat = cost.reshape(-1, cost.shape[-1])
+    if m < flat.shape[1]:
+        cheap = np.argpartition(flat, m - 1, axis=1)[:, :m]
     else:
-        cheap = np.broadcast_to(np.arange(m), cost.shape[:-1] + (m,))
-    c = np.take_along_axis(cost, cheap, axis=-1)
-    order = np.argsort(c, axis=-1, kind="stable")
-    return best, base, np.take_along_axis(cheap, order, axis=-1), np.take_along_axis(c, order, axis=-1)
+        cheap = np.broadcast_to(np.arange(m), (flat.shape[0], m))
+    rows = np.arange(flat.shape[0])[:, None]
+    c = flat[rows, cheap]
+    order = np.argsort(c, axis=1, kind="stable")
+    cheap, c = cheap[rows, order], c[rows, order]
+    shape = cost.shape[:-1] + (m,)
+    return best, base, cheap.reshape(shape), c.reshape(shape)
+
+
+def _logits_and_best(scores: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(logits z, log-probability of each context's best set) from a scorer's output."""
+    if scores.ndim == 3:
+        z = scores[..., 1] - scores[..., 0]
+        best = np.maximum(scores[..., 1], scores[..., 0]).sum(axis=-1)
+        return z, best
+    # log sigmoid(|z|) summed: every symbol takes its likelier value
+    return scores, -np.logaddexp(0.0, -np.abs(scores)).sum(axis=-1)
+
+
+def _cheapest(cost: np.ndarray, m: int, limit: float) -> np.ndarray:
+    """Indices of the (at most) m smallest costs not above ``limit``, ascending by cost."""
+    if m <= 0:
+        return np.zeros(0, dtype=np.int64)
+    idx = np.flatnonzero(cost <= limit) if limit != float("inf") else np.arange(cost.size)
+    if idx.size > m:
+        idx = idx[np.argpartition(cost[idx], m - 1)[:m]]
+    return idx[np.argsort(cost[idx], kind="stable")]
 
 
 def k_best_sets(log_true: np.ndarray, log_false: np.ndarray, k: int) -> list[tuple[np.ndarray, float]]:
@@ -151,26 +176,33 @@ def beam_search(tree: Phrase, scorer: PhraseScorer, beam_width: int = 4,
     for i, phrase in enumerate(phrases):
         combos = _child_combinations([beams[c] for c in children[i]], max_contexts)
         contexts = [tuple(beams[c][j].rows for c, j in zip(children[i], choice)) for _, choice in combos]
-        logp = np.asarray(scorer(i, phrase, contexts))
-        lt, lf = logp[..., 1], logp[..., 0]
-        best, base, cheap, cost = _flip_candidates(lt, lf, beam_width)
-        # (joint score, context, flip subset): only the kept ones become Solutions.
+        z, base = _logits_and_best(np.asarray(scorer(i, phrase, contexts), dtype=float))
+        # (joint score, context, flip subset): only the kept ones become Solutions. The
+        # cost of flipping symbol j is |z_j|; a flip dearer than the margin cannot come
+        # within the margin of the best, so only cheaper ones are enumerated.
         ranked: list[tuple[float, int, int, tuple[int, ...]]] = []
+        flips: list[np.ndarray] = []
         for k, (child_score, _) in enumerate(combos):
+            cost = np.abs(z[k])
+            cheap = _cheapest(cost, beam_width - 1, prune_margin)
+            flips.append(cheap)
             top = child_score + float(base[k])
-            for total, subset in _cheapest_flip_sets(cost[k].tolist(), beam_width):
+            for total, subset in _cheapest_flip_sets(cost[cheap].tolist(), beam_width):
                 ranked.append((top - total, k, len(ranked), subset))
         # Ties keep enumeration order (better children first), hence the counter.
         ranked.sort(key=lambda t: (-t[0], t[2]))
         kept: list[Solution] = []
+        best_rows: dict[int, list[int]] = {}
         for score, k, _, subset in ranked[:beam_width]:
             if kept and score < kept[0].score - prune_margin:
                 break
-            mask = best[k].copy()
+            rows = best_rows.get(k)
+            if rows is None:
+                rows = best_rows[k] = np.flatnonzero(z[k] > 0).tolist()
             if subset:
-                mask[cheap[k][list(subset)]] ^= True
-            rows = np.flatnonzero(mask)
-            kept.append(Solution(rows=tuple(rows.tolist()), probabilities=tuple(np.exp(lt[k, rows]).tolist()),
+                rows = sorted(set(rows) ^ {int(flips[k][j]) for j in subset})
+            p_true = 1.0 / (1.0 + np.exp(-z[k, rows]))
+            kept.append(Solution(rows=tuple(rows), probabilities=tuple(p_true.tolist()),
                                  score=score, local=score - combos[k][0], children=combos[k][1]))
         beams.append(kept)
     chosen: list[Solution | None] = [None] * len(phrases)

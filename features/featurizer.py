@@ -12,12 +12,21 @@ Work is split by what it depends on, so inference redoes as little as possible:
   context language atoms (T_CS).
 
 Each step is a handful of numpy operations over the whole space; no Python
-loop visits every symbol.
+loop visits every symbol. Three outputs share this machinery:
+
+* :meth:`Featurizer.phrase_parts` / :meth:`~Featurizer.phrase_keys`: packed
+  feature keys while fitting (the vocabulary grows);
+* :meth:`Featurizer.phrase_rows` / :meth:`~Featurizer.phrase_matrix`: the
+  fitted feature matrix (any factor model, e.g. the neural one);
+* :meth:`Featurizer.linear_logits`: a linear model's scores straight from
+  cached per-atom score vectors, the same numbers without a matrix (the
+  log-linear model's fast path).
 """
 
 from __future__ import annotations
 
 import uuid
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
@@ -26,7 +35,7 @@ from scipy import sparse
 
 from dcg.errors import ModelError
 from dcg.space import SymbolSpace
-from dcg.tree import Phrase
+from dcg.tree import Phrase, Word
 
 from .tables import SpaceTables, build_tables, flat_values
 from .templates import T_CS, T_LS, T_WS, language_atoms, resolve_groups, stem
@@ -37,12 +46,14 @@ ChildContext = Sequence[Sequence[int]]
 
 _EMPTY = np.zeros(0, dtype=np.int64)
 _WORLD_KINDS = ("name", "name_sub", "name_part", "type")
+_LANGUAGE_MEMO_SIZE = 8192   # phrase surfaces whose language atom ids are kept
+_CONTEXT_CACHE_SIZE = 4096   # child-symbol sets per space whose entries are kept
 _MAX_POSITIONS = 64   # argument positions per symbol told apart by the coverage atoms
 
 
 @dataclass
 class PhraseBase:
-    """The context-independent part of a phrase's features (keys, or columns once fitted)."""
+    """The context-independent part of a phrase's feature matrix (T_LS and T_WS columns)."""
 
     rows: np.ndarray
     values: np.ndarray          # feature columns
@@ -165,6 +176,7 @@ class Featurizer:
         # training rows are identified by (language, signature, sparse part, label).
         self.signatures = _Interner()
         self.languages = _Interner()
+        self._language_memo: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self._token = uuid.uuid4().hex     # tells this featurizer's cached tables from others'
 
     # --- state -----------------------------------------------------------------------
@@ -208,17 +220,39 @@ class Featurizer:
         t = space.cache.get(key)
         if t is None:
             t = build_tables(space, self.vocab, self.groups)
-            t.sym_sig = np.array([self.signatures.id(t.sym_atoms[t.sym_indptr[r]:t.sym_indptr[r + 1]])
-                                  for r in range(t.n)], dtype=np.int64)
+            t.sym_sig = self._signature_ids(t)
             space.cache[key] = t
         return t
 
+    def _signature_ids(self, t: SpaceTables) -> np.ndarray:
+        """Signature id of each row: its symbol atoms, interned (only distinct rows visit Python)."""
+        counts = np.diff(t.sym_indptr)
+        width = int(counts.max()) if counts.size else 0
+        padded = np.full((t.n, width), -1, dtype=np.int64)
+        padded[t.sym_row, np.arange(t.sym_atoms.size) - np.repeat(t.sym_indptr[:-1], counts)] = t.sym_atoms
+        distinct, inverse = np.unique(padded, axis=0, return_inverse=True)
+        ids = np.array([self.signatures.id(row[row >= 0]) for row in distinct], dtype=np.int64)
+        return ids[inverse.ravel()]
+
     # --- per phrase ------------------------------------------------------------------
     def _language(self, phrase: Phrase) -> tuple[np.ndarray, np.ndarray]:
-        full, context = language_atoms(phrase, self.groups)
+        """Ids of the phrase's language atoms (all, and those crossed with child atoms)."""
         if not self.vocab.frozen:
+            full, context = language_atoms(phrase, self.groups)
             self.known_words.update(w.text.lower() for w in phrase.words)
-        return self.vocab.ids(full), self.vocab.ids(context)
+            return self.vocab.ids(full), self.vocab.ids(context)
+        # Frozen: the atoms depend only on the phrase's surface (label, own words and tags,
+        # child labels), which recurs across utterances ("the drill"): memoised, bounded.
+        key = (phrase.label, tuple((c.pos, c.text) if isinstance(c, Word) else c.label
+                                   for c in phrase.children))
+        hit = self._language_memo.get(key)
+        if hit is None:
+            full, context = language_atoms(phrase, self.groups)
+            hit = (self.vocab.ids(full), self.vocab.ids(context))
+            if len(self._language_memo) >= _LANGUAGE_MEMO_SIZE:
+                self._language_memo.pop(next(iter(self._language_memo)))
+            self._language_memo[key] = hit
+        return hit
 
     def _world_entries(self, phrase: Phrase, t: SpaceTables) -> tuple[np.ndarray, np.ndarray]:
         """(row, atom) pairs saying the phrase names the row's object (or its type)."""
@@ -234,19 +268,30 @@ class Featurizer:
         rows: list[np.ndarray] = []
         atoms: list[np.ndarray] = []
         for kind, objs in zip(_WORLD_KINDS, (named, subtree, parts, typed)):
-            if not objs:
-                continue
-            role_atoms = self._entry_atoms(t, kind)
-            sel = np.concatenate([np.arange(t.obj_indptr[o], t.obj_indptr[o + 1]) for o in sorted(objs)])
-            rows.append(t.obj_entry_row[sel])
-            atoms.append(role_atoms[sel])
+            for o in sorted(objs):
+                r, a = self._object_entries(t, kind, o)
+                rows.append(r)
+                atoms.append(a)
         type_rows = [r for s in own for r in t.type_value_rows.get(s, ())]
         if type_rows:
             rows.append(np.array(type_rows, dtype=np.int64))
             atoms.append(np.full(len(type_rows), t.atom(self.vocab, "typeval"), dtype=np.int64))
         if not rows:
             return _EMPTY, _EMPTY
+        if len(rows) == 1:
+            keep = atoms[0] >= 0
+            return rows[0][keep], atoms[0][keep]
         return _unique_entries(np.concatenate(rows), np.concatenate(atoms))
+
+    def _object_entries(self, t: SpaceTables, kind: str, obj: int) -> tuple[np.ndarray, np.ndarray]:
+        """(rows, atoms ``<kind>:<role>``) of the rows that hold object ``obj``, cached."""
+        key = ("world", kind, obj)
+        cached = t.child_cache.get(key)  # type: ignore[call-overload]
+        if cached is None:
+            sel = np.arange(t.obj_indptr[obj], t.obj_indptr[obj + 1])
+            cached = (t.obj_entry_row[sel], self._entry_atoms(t, kind)[sel])
+            t.child_cache[key] = cached  # type: ignore[index]
+        return cached
 
     def _entry_atoms(self, t: SpaceTables, kind: str) -> np.ndarray:
         """Atom ids ``<kind>:<role>`` for every (object, row, role) entry of the space."""
@@ -316,16 +361,31 @@ class Featurizer:
         return result
 
     def _context_entries(self, t: SpaceTables, context: ChildContext) -> tuple[np.ndarray, np.ndarray]:
-        """Unique (row, atom) pairs of one child context."""
-        parts = [self._child_entries(t, g) for child in context for g in child]
-        if not parts:
+        """Unique (row, atom) pairs of one child context.
+
+        They depend only on the set of child symbols, so they are cached per space (the
+        same objects are mentioned again and again in a session); the cache is bounded.
+        """
+        symbols = tuple(sorted({g for child in context for g in child}))
+        if not symbols:
             return _EMPTY, _EMPTY
+        cache = t.child_cache.setdefault(("contexts",), OrderedDict())  # type: ignore[call-overload]
+        hit = cache.get(symbols)
+        if hit is not None:
+            cache.move_to_end(symbols)
+            return hit
+        parts = [self._child_entries(t, g) for g in symbols]
         rows = [p[0] for p in parts]
         atoms = [p[1] for p in parts]
         cov_rows, cov_atoms = self._coverage_entries(t, parts)
         rows.append(cov_rows)
         atoms.append(cov_atoms)
-        return _unique_entries(np.concatenate(rows), np.concatenate(atoms))
+        result = _unique_entries(np.concatenate(rows), np.concatenate(atoms))
+        if self.vocab.frozen:      # while fitting, atoms are still being numbered
+            cache[symbols] = result
+            while len(cache) > _CONTEXT_CACHE_SIZE:
+                cache.popitem(last=False)
+        return result
 
     def _coverage_entries(self, t: SpaceTables, parts: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]]
                           ) -> tuple[np.ndarray, np.ndarray]:
@@ -363,11 +423,6 @@ class Featurizer:
         rows, keys = _merge_sorted_runs(r_w, k_w, np.repeat(r_c, ctx.size), k_c)
         return PhraseParts(language=self.languages.id(full), signatures=t.sym_sig,  # type: ignore[arg-type]
                            sparse_rows=rows, sparse_keys=keys)
-
-    def ls_keys(self, language: int, signature: int) -> np.ndarray:
-        """The T_LS keys of a row with this language id and signature id."""
-        lang = self.languages.atoms(language)
-        return pack(T_LS, lang[:, None], self.signatures.atoms(signature)[None, :]).ravel()
 
     def phrase_keys(self, phrase: Phrase, space: SymbolSpace,
                     context: ChildContext) -> tuple[np.ndarray, np.ndarray]:
@@ -469,43 +524,98 @@ class Featurizer:
         """w . f + b of every symbol under every context, (len(contexts), n_symbols), without
         building the feature matrix: the same numbers as ``phrase_matrix(...) @ coef + b``.
 
-        A linear model's score is a sum over features, and T_LS features factor into
-        (language atom) x (symbol atom): summing the weights over the phrase's language
-        atoms first leaves one number per distinct symbol atom of the space, and each row
-        adds up its atoms' numbers (one bincount). The context features are built from the
-        union of the context's (row, child atom) entries, as in :meth:`phrase_rows`.
+        A linear score is a sum over features, and every feature is an atom conjunction, so
+        the score splits into per-atom row vectors that depend only on the space and the
+        weights: ``ls[l][r]`` sums the weights of (language atom l) x (row r's symbol atoms),
+        ``ws[a][r]`` of (world-name atom a) x (row r's context atoms), ``cs[l, a][r]`` of
+        (context language atom l) x (row r's context atoms) x (child atom a). They are
+        computed on first use and cached with the space, so a phrase costs a few dict
+        lookups and array sums. Child entries are the union over the context's symbols
+        (binary features), as in :meth:`phrase_rows`.
         """
         index = self._require_index()
         t = self.tables(space)
+        cache = self._linear_cache(t, coef)
         n = len(space)
         n_ctx = len(contexts)
         full, ctx = self._language(phrase)
-        cols = index.lookup(pack(T_LS, full[:, None], t.uniq_atoms[None, :]))
-        per_atom = np.where(cols >= 0, coef[cols], 0.0).sum(axis=0)
-        base = np.bincount(t.sym_row, weights=per_atom[t.sym_local], minlength=n) + intercept
+        ls = cache["ls"]
+        vectors = []
+        for l in full.tolist():
+            v = ls.get(l)
+            if v is None:
+                cols = index.lookup_or_end(pack(T_LS, l, t.sym_atoms))
+                v = ls[l] = np.bincount(t.sym_row, weights=cache["w"][cols], minlength=n)
+            vectors.append(v)
+        base = np.add.reduce(vectors) if vectors else np.zeros(n)
+        base += intercept
         w_rows, w_atoms = self._world_entries(phrase, t)
         if w_rows.size:
-            r, s_atoms, a = _cross(t, w_rows, w_atoms)
-            c = index.lookup(pack(T_WS, a, s_atoms))
-            keep = c >= 0
-            base += np.bincount(r[keep], weights=coef[c[keep]], minlength=n)
-        out = np.broadcast_to(base, (n_ctx, n)).copy()
+            table, local = self._atom_rows(t, cache, "ws", w_atoms, None)
+            base += np.bincount(w_rows, weights=table[local, w_rows], minlength=n)
         entry_rows: list[np.ndarray] = []
         entry_atoms: list[np.ndarray] = []
         for k, context in enumerate(contexts):
             r, a = self._context_entries(t, context)
             if r.size:
-                entry_rows.append(r + k * n)
+                entry_rows.append(r + k * n if k else r)
                 entry_atoms.append(a)
-        if entry_rows:
-            rows_k = np.concatenate(entry_rows)
-            atoms = np.concatenate(entry_atoms)
-            # _cross reads symbol atoms of space rows; carry the context shift through the entry index
-            r, s_atoms, e = _cross(t, rows_k % n, np.arange(rows_k.size))
-            c = index.lookup(pack(T_CS, ctx[None, :], s_atoms[:, None], atoms[e][:, None]))
-            w = np.where(c >= 0, coef[c], 0.0).sum(axis=1)
-            out += np.bincount(rows_k[e], weights=w, minlength=n_ctx * n).reshape(n_ctx, n)
+        if not entry_rows:
+            return np.broadcast_to(base, (n_ctx, n)).copy()
+        rows_k = np.concatenate(entry_rows) if len(entry_rows) > 1 else entry_rows[0]
+        atoms = np.concatenate(entry_atoms) if len(entry_atoms) > 1 else entry_atoms[0]
+        table, local = self._atom_rows(t, cache, "cs", atoms, ctx.tolist())
+        scores = table[local, rows_k % n if n_ctx > 1 else rows_k]
+        out = np.bincount(rows_k, weights=scores, minlength=n_ctx * n).reshape(n_ctx, n)
+        out += base
         return out
+
+    def _linear_cache(self, t: SpaceTables, coef: np.ndarray) -> dict:
+        """Per-space score vectors of one weight vector (see :meth:`linear_logits`)."""
+        key = ("linear", id(coef))
+        cache = t.child_cache.get(key)  # type: ignore[call-overload]
+        if cache is None or cache["coef"] is not coef:
+            cache = {"coef": coef, "w": np.append(coef, 0.0), "ls": {}, "ws": {}, "cs": {}}
+            t.child_cache[key] = cache  # type: ignore[index]
+        return cache
+
+    def _atom_rows(self, t: SpaceTables, cache: dict, kind: str, atoms: np.ndarray,
+                   ctx: list[int] | None) -> tuple[np.ndarray, np.ndarray]:
+        """(stacked row vectors, one per distinct atom in ``atoms``, of world-name (``ws``) or
+        child (``cs``, summed over the context language atoms ``ctx``) features; each
+        entry's position in the stack)."""
+        index = self._require_index()
+        distinct = sorted_unique(atoms)
+        local = np.searchsorted(distinct, atoms)
+        store = cache[kind]
+        n = t.n
+        stack = []
+        for a in distinct.tolist():
+            if kind == "ws":
+                v = store.get(a)
+                if v is None:
+                    cols = index.lookup_or_end(pack(T_WS, a, t.ctx_atoms))
+                    v = store[a] = np.bincount(self._ctx_row(t), weights=cache["w"][cols], minlength=n)
+                stack.append(v)
+                continue
+            parts = []
+            for l in ctx or ():
+                v = store.get((l, a))
+                if v is None:
+                    cols = index.lookup_or_end(pack(T_CS, l, t.ctx_atoms, a))
+                    v = store[(l, a)] = np.bincount(self._ctx_row(t), weights=cache["w"][cols], minlength=n)
+                parts.append(v)
+            stack.append(np.add.reduce(parts) if parts else np.zeros(n))
+        return np.stack(stack), local
+
+    @staticmethod
+    def _ctx_row(t: SpaceTables) -> np.ndarray:
+        """The row of each entry of ``t.ctx_atoms``."""
+        rows = t.child_cache.get(("ctx_row",))  # type: ignore[call-overload]
+        if rows is None:
+            rows = np.repeat(np.arange(t.n, dtype=np.int64), np.diff(t.ctx_indptr))
+            t.child_cache[("ctx_row",)] = rows  # type: ignore[index]
+        return rows
 
     def _require_index(self) -> FeatureIndex:
         if self.index is None:

@@ -9,9 +9,10 @@ uses. Definitions (x stands in relation r to the reference y):
   rather than "any positive component" because people say "the drill to the
   left of the laptop" for a drill mostly to its left, not for one that is a
   little left and far ahead.
-* ``near``: x is within ``NEAR_FACTOR`` times the distance from y to its
-  nearest other object: relative, so it works for tabletops and for modules
-  metres apart alike.
+* ``near``: x is within ``NEAR_FACTOR`` times the distance from y to the
+  nearest object of x's type: relative, so it works for tabletops and for
+  modules metres apart alike, and per type, so clutter of other objects
+  around y does not make "the drill next to the laptop" false.
 * ``inside``: y is on x's containment chain (its container, the capsule that
   holds the container...), from ``in:`` in the world file.
 * ``connected``: x and y are capsules joined by a hatch.
@@ -95,8 +96,11 @@ def relation_tables(world: World) -> RelationTables:
             geometric[r] = True
         elif name in PROXIMITY:
             d = np.where(pair_known, dist, np.inf)
-            closest = d.min(axis=0)                               # per reference y
-            holds[r] = pair_known & (d <= NEAR_FACTOR * closest[None, :])
+            closest = np.empty_like(d)                            # per (type of x, reference y)
+            for t in np.unique(types):
+                members = types == t
+                closest[members] = d[members].min(axis=0)[None, :]
+            holds[r] = pair_known & (d <= NEAR_FACTOR * closest)
             best[r] = _rank_within_types(-d, holds[r], types)
             geometric[r] = True
         elif name in ("inside", "in"):

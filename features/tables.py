@@ -52,25 +52,41 @@ def object_kind(world: World, object_id: str) -> str:
     return "item"
 
 
-def symbol_atoms(sym: Symbol, world: World, attributes: bool, object_types: bool = True) -> list[str]:
-    """Symbol-side atoms: the class, and per argument its value or (``object_types``) its object's type.
-
-    The context templates (T_WS, T_CS) use the atoms without object types: "a child
-    names the candidate's object" must carry the same weight for a wrench as for a
-    drill, or it would not transfer to object types no training world had.
-    """
+def _atoms_with_flags(sym: Symbol, world: World, attributes: bool,
+                      values: list[tuple[str, str, bool]]) -> tuple[list[str], list[bool]]:
+    """Symbol atoms and, for each, whether it is a context atom (not an object type)."""
     atoms = [f"cls={sym.cls}"]
+    flags = [True]
     if attributes:
-        for path, value, is_obj in flat_values(sym, world):
+        for path, value, is_obj in values:
             if is_obj:
                 # The kind (capsule, robot, container, item) is what transfers to object
                 # types no training world had; the type itself is what words name.
                 atoms.append(f"{sym.cls}|{path}.kind={object_kind(world, value)}")
-                if object_types:
-                    atoms.append(f"{sym.cls}|{path}.type={world[value].type}")
+                flags.append(True)
+                atoms.append(f"{sym.cls}|{path}.type={world[value].type}")
+                flags.append(False)
             else:
                 atoms.append(f"{sym.cls}|{path}={value}")
-    return list(dict.fromkeys(atoms))
+                flags.append(True)
+    if len(set(atoms)) < len(atoms):       # a repeated value (e.g. two objects of one type)
+        seen: set[str] = set()
+        keep = [not (a in seen or seen.add(a)) for a in atoms]  # type: ignore[func-returns-value]
+        atoms = [a for a, k in zip(atoms, keep) if k]
+        flags = [f for f, k in zip(flags, keep) if k]
+    return atoms, flags
+
+
+def symbol_atoms(sym: Symbol, world: World, attributes: bool, object_types: bool = True) -> list[str]:
+    """Symbol-side atoms: the class, and per argument its value or its object's kind and type.
+
+    The context templates (T_WS, T_CS) use the atoms without object types
+    (``object_types=False``): "a child names the candidate's object" must carry the
+    same weight for a wrench as for a drill, or it would not transfer to object types
+    no training world had.
+    """
+    atoms, flags = _atoms_with_flags(sym, world, attributes, list(flat_values(sym, world)))
+    return atoms if object_types else [a for a, f in zip(atoms, flags) if f]
 
 
 @dataclass
@@ -121,8 +137,9 @@ def build_tables(space: SymbolSpace, vocab: AtomVocab, groups: Mapping[str, bool
     world = space.world
     n = len(space)
     attributes = groups["symbol_attributes"]
-    rows_atoms: list[np.ndarray] = []
-    ctx_rows_atoms: list[np.ndarray] = []
+    atom_strings: list[str] = []
+    atom_row: list[int] = []
+    atom_is_ctx: list[bool] = []
     row_object = np.full(n, -1, dtype=np.int64)
     object_index = {o.id: i for i, o in enumerate(world.objects)}
     per_object: list[list[tuple[int, str]]] = [[] for _ in world.objects]
@@ -130,9 +147,12 @@ def build_tables(space: SymbolSpace, vocab: AtomVocab, groups: Mapping[str, bool
     type_value_rows: dict[str, list[int]] = {}
     n_object_values = np.zeros(n, dtype=np.int64)
     for r, sym in enumerate(space.symbols):
-        rows_atoms.append(vocab.ids(symbol_atoms(sym, world, attributes)))
-        ctx_rows_atoms.append(vocab.ids(symbol_atoms(sym, world, attributes, object_types=False)))
-        for k, (path, value, is_obj) in enumerate(flat_values(sym, world)):
+        values = list(flat_values(sym, world))
+        atoms, flags = _atoms_with_flags(sym, world, attributes, values)
+        atom_strings += atoms
+        atom_is_ctx += flags
+        atom_row += [r] * len(atoms)
+        for k, (path, value, is_obj) in enumerate(values):
             value_rows.setdefault(value, []).append((r, path, k, is_obj))
             if is_obj:
                 n_object_values[r] += 1
@@ -142,14 +162,17 @@ def build_tables(space: SymbolSpace, vocab: AtomVocab, groups: Mapping[str, bool
                     row_object[r] = oi
             elif path.endswith("type"):
                 type_value_rows.setdefault(" ".join(stems(value)), []).append(r)
-    counts = np.array([a.size for a in rows_atoms], dtype=np.int64)
-    sym_indptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-    sym_atoms = np.concatenate(rows_atoms) if rows_atoms else np.zeros(0, dtype=np.int64)
-    sym_row = np.repeat(np.arange(n, dtype=np.int64), counts)
+    # One vocabulary pass over every atom of the space (unknown atoms of a frozen vocabulary: -1).
+    ids = np.fromiter((vocab.id(a) for a in atom_strings), dtype=np.int64, count=len(atom_strings))
+    known = ids >= 0
+    rows_of = np.array(atom_row, dtype=np.int64)
+    is_ctx = np.array(atom_is_ctx, dtype=bool)
+    sym_atoms = ids[known]
+    sym_row = rows_of[known]
+    sym_indptr = np.concatenate([[0], np.cumsum(np.bincount(sym_row, minlength=n))]).astype(np.int64)
     uniq, local = np.unique(sym_atoms, return_inverse=True)
-    ctx_counts = np.array([a.size for a in ctx_rows_atoms], dtype=np.int64)
-    ctx_indptr = np.concatenate([[0], np.cumsum(ctx_counts)]).astype(np.int64)
-    ctx_atoms = np.concatenate(ctx_rows_atoms) if ctx_rows_atoms else np.zeros(0, dtype=np.int64)
+    ctx_atoms = ids[known & is_ctx]
+    ctx_indptr = np.concatenate([[0], np.cumsum(np.bincount(rows_of[known & is_ctx], minlength=n))]).astype(np.int64)
 
     obj_counts = np.array([len(e) for e in per_object], dtype=np.int64)
     obj_indptr = np.concatenate([[0], np.cumsum(obj_counts)]).astype(np.int64)

@@ -96,14 +96,19 @@ class FeatureIndex:
         if keys.ndim != 1 or (keys.size > 1 and not np.all(keys[1:] > keys[:-1])):
             raise ModelError("feature keys must be a strictly increasing 1-d array")
         self.keys = keys
+        # A sentinel past the end: a searchsorted position is always a valid index.
+        self._keys_ext = np.append(keys, np.iinfo(np.int64).max)
 
     def __len__(self) -> int:
         return int(self.keys.size)
 
     def lookup(self, keys: np.ndarray) -> np.ndarray:
         """Columns of ``keys`` (same shape); -1 where a key is not a known feature."""
-        if self.keys.size == 0:
-            return np.full(np.shape(keys), -1, dtype=np.int64)
         pos = np.searchsorted(self.keys, keys)
-        pos = np.minimum(pos, self.keys.size - 1)
-        return np.where(self.keys[pos] == keys, pos, -1)
+        return np.where(self._keys_ext[pos] == keys, pos, -1)
+
+    def lookup_or_end(self, keys: np.ndarray) -> np.ndarray:
+        """Columns of ``keys``, ``len(self)`` for unknown keys (index a weight vector that
+        has an extra 0 at the end to score unknown features as nothing)."""
+        pos = np.searchsorted(self.keys, keys)
+        return np.where(self._keys_ext[pos] == keys, pos, self.keys.size)

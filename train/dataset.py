@@ -8,9 +8,13 @@ world), so identical (feature row, label) pairs are merged into one row whose
 weight is their count: the weighted log-likelihood is the same function, and
 a 10,000-example corpus fits in memory and trains in seconds.
 
-Rows are identified by a 64-bit multiset hash of their feature keys (the sum
-of a splitmix64 mix of each key) and the label: no vocabulary is needed to
-merge, so the feature columns are fixed once, after merging.
+Merging works on the featurizer's factored rows (:meth:`Featurizer.phrase_parts`):
+a row's T_LS features are fixed by the phrase's language-atom tuple and the
+row's symbol-atom signature, so most rows (those without world-name or child
+features) are identified exactly by (language id, signature id, label) packed
+in one int64; the few others add a 64-bit multiset hash of their sparse keys
+(the sum of a splitmix64 mix of each key). No T_LS key is built before
+merging, and the feature columns are fixed once, after it.
 """
 
 from __future__ import annotations

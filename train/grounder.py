@@ -24,7 +24,7 @@ import shutil
 import time
 import uuid
 from collections import OrderedDict
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -34,7 +34,7 @@ from dcg import __version__
 from dcg.corpus import SPACE_BUILDERS
 from dcg.errors import DCGError, ModelError
 from dcg.inference import Context, beam_search
-from dcg.model import FactorModel, LinearFactor, RowScoringModel, load_model, log_sigmoid_pair, save_model
+from dcg.model import FactorModel, load_model, save_model
 from dcg.space import SymbolSpace
 from dcg.symbols import Symbol
 from dcg.text import tokenize
@@ -194,14 +194,14 @@ class Grounder:
         n = len(space)
         featurizer, model = self.featurizer, self.model
 
-        linear = isinstance(model, LinearFactor) and self.fast_linear
-        fast = isinstance(model, RowScoringModel)
+        # hasattr, not isinstance: runtime Protocol checks cost tens of microseconds each.
+        linear = self.fast_linear and hasattr(model, "linear_weights")
+        fast = hasattr(model, "log_proba_rows")
 
         def scorer(i: int, phrase: Phrase, contexts: Sequence[Context]) -> np.ndarray:
             if linear:
                 coef, intercept = model.linear_weights()  # type: ignore[attr-defined]
-                z = featurizer.linear_logits(phrase, space, contexts, coef, intercept)
-                return log_sigmoid_pair(z.ravel()).reshape(len(contexts), n, 2)
+                return featurizer.linear_logits(phrase, space, contexts, coef, intercept)
             base = featurizer.phrase_base(phrase, space)
             if fast:
                 rows, cols, n_rows = featurizer.phrase_rows(phrase, space, contexts, base)

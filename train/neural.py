@@ -9,7 +9,9 @@ beam search, model directories, the CLI and mlflow work unchanged:
 
 ``E^T x`` is an ``EmbeddingBag(mode="sum")`` over the row's active feature
 columns (never a dense matrix), then ``len(hidden)`` ReLU layers with dropout
-and a linear output. Trained on the weighted binary log-likelihood (merged
+and a linear output whose bias starts at the training rows' prior log-odds of
+"true" (so a row unlike any seen in training, e.g. a phrase of unknown words,
+stays near that strongly negative prior). Trained on the weighted binary log-likelihood (merged
 duplicate rows carry their count as weight; ``model.class_weight`` and
 ``model.positive_weight`` as for the log-linear model) with mini-batches in a
 seeded order: SparseAdam for the two embedding tables (sparse gradients: a
@@ -21,9 +23,11 @@ Early stopping watches a validation set after every epoch: the rows passed as
 featurizer, :func:`validation_rows`) or, when none is given, a seeded
 ``validation_fraction`` of the training rows *before merging* (each merged row's
 count is split binomially, see :meth:`NeuralFactorModel._holdout`). The score
-is ``monitor: error`` (weighted misclassification rate, ties going to the later
-epoch) or ``loss`` (weighted log-loss); the best epoch's weights are kept, and
-training stops after ``patience`` epochs without a better score. With
+is ``monitor: error`` (weighted misclassification rate; among epochs with the
+best rate the latest is kept: more confidence on held-out rows that no model
+predicts raises the loss but changes no decision) or ``loss`` (weighted
+log-loss); the best epoch's weights are kept, and training stops after
+``patience`` epochs without a strict improvement. With
 ``refit: true`` the model is then retrained on all rows for the best number of
 epochs, so no row is lost to the hold-out (twice the time).
 
@@ -78,10 +82,13 @@ NEURAL_SCHEMA: dict[str, Any] = {
     "batch_size": 256,              # distinct rows per mini-batch
     "weight_decay": 1.0e-6,         # Adam L2 penalty on the dense layers (not the sparse embedding tables)
     "dropout": 0.1,                 # after each hidden layer
+    "table_l2": 0.0,                # L2 on the embedding-table rows a batch touches (lazy, sparse)
+    "feature_dropout": 0.0,         # drop this share of a row's active features while training
     "validation_fraction": 0.1,     # hold-out share of the training rows when no validation set is given
     "refit": False,                 # then retrain on all rows for the best epoch count (doubles the time)
     "threads": 1,                   # torch intra-op threads while fitting (1: bit-for-bit reproducible)
 }
+
 
 def _torch():
     """Import torch, or say which extra to install."""
@@ -112,14 +119,18 @@ def _check_params(p: Mapping[str, Any]) -> dict[str, Any]:
     for key in ("epochs", "batch_size", "threads"):
         if not (isinstance(p[key], int) and not isinstance(p[key], bool) and p[key] >= 1):
             raise bad(key, "must be a positive integer")
-    if not (isinstance(p["patience"], int) and p["patience"] >= 0):
-        raise bad("patience", "must be a non-negative integer")
+    if not (isinstance(p["patience"], int) and not isinstance(p["patience"], bool) and p["patience"] >= 1):
+        raise bad("patience", "must be a positive integer")
     if not (isinstance(p["lr"], (int, float)) and p["lr"] > 0):
         raise bad("lr", "must be positive")
-    if not (isinstance(p["weight_decay"], (int, float)) and p["weight_decay"] >= 0):
-        raise bad("weight_decay", "must be non-negative")
-    if not (isinstance(p["dropout"], (int, float)) and 0 <= p["dropout"] < 1):
-        raise bad("dropout", "must be in [0, 1)")
+    for key in ("weight_decay", "table_l2"):
+        if not (isinstance(p[key], (int, float)) and not isinstance(p[key], bool) and p[key] >= 0):
+            raise bad(key, "must be non-negative")
+        p[key] = float(p[key])
+    for key in ("dropout", "feature_dropout"):
+        if not (isinstance(p[key], (int, float)) and not isinstance(p[key], bool) and 0 <= p[key] < 1):
+            raise bad(key, "must be in [0, 1)")
+        p[key] = float(p[key])
     if not (isinstance(p["validation_fraction"], (int, float)) and 0 <= p["validation_fraction"] < 1):
         raise bad("validation_fraction", "must be in [0, 1) (0: no early stopping)")
     if p["monitor"] not in ("error", "loss"):
@@ -127,8 +138,8 @@ def _check_params(p: Mapping[str, Any]) -> dict[str, Any]:
     for key in ("wide", "refit"):
         if not isinstance(p[key], bool):
             raise bad(key, "must be true or false")
-    p["lr"], p["weight_decay"] = float(p["lr"]), float(p["weight_decay"])
-    p["dropout"], p["validation_fraction"] = float(p["dropout"]), float(p["validation_fraction"])
+    p["lr"] = float(p["lr"])
+    p["validation_fraction"] = float(p["validation_fraction"])
     return p
 
 
@@ -151,11 +162,12 @@ def _build_net(torch, n_features: int, hidden: Sequence[int], wide: bool, dropou
                 if self.wide is not None:
                     self.wide.weight.zero_()
 
-        def forward(self, cols, offsets):
-            h = self.embed(cols, offsets) + self.embed_bias
+        def forward(self, cols, offsets, keep=None):
+            # ``keep``: per-feature weights (feature dropout while training), None: all 1.
+            h = self.embed(cols, offsets, per_sample_weights=keep) + self.embed_bias
             z = self.mlp(h).squeeze(-1)
             if self.wide is not None:
-                z = z + self.wide(cols, offsets).squeeze(-1)
+                z = z + self.wide(cols, offsets, per_sample_weights=keep).squeeze(-1)
             return z
 
     return WideDeep()
@@ -191,16 +203,21 @@ class NeuralFactorModel:
     """p(true) = sigmoid(wide-and-deep MLP over the sparse binary feature row); see the module doc."""
 
     kind = KIND
+    #: ``fit`` accepts ``validation=(X, y, weight)`` rows (e.g. :func:`validation_rows` of a dev split).
+    uses_validation = True
 
     def __init__(self, hidden: Sequence[int] | int = (64,), wide: bool = True, lr: float = 0.01,
                  epochs: int = 30, patience: int = 5, monitor: str = "error", batch_size: int = 256,
-                 weight_decay: float = 1e-6, dropout: float = 0.1, validation_fraction: float = 0.1, refit: bool = False,
-                 threads: int = 1, class_weight: str = "none", positive_weight: float = 1.0,
+                 weight_decay: float = 1e-6, table_l2: float = 0.0, dropout: float = 0.1,
+                 feature_dropout: float = 0.0,
+                 validation_fraction: float = 0.1, refit: bool = False, threads: int = 1,
+                 class_weight: str = "none", positive_weight: float = 1.0,
                  seed: int = 0):
         p = _check_params({"hidden": list(hidden) if not isinstance(hidden, int) else hidden, "wide": wide,
                            "lr": lr, "epochs": epochs, "patience": patience, "monitor": monitor,
                            "batch_size": batch_size,
-                           "weight_decay": weight_decay, "dropout": dropout,
+                           "weight_decay": weight_decay, "table_l2": table_l2, "dropout": dropout,
+                           "feature_dropout": feature_dropout,
                            "validation_fraction": validation_fraction, "refit": refit, "threads": threads})
         if class_weight not in ("none", "balanced"):
             raise ConfigError(f"model.class_weight must be 'none' or 'balanced', got {class_weight!r}")
@@ -299,6 +316,12 @@ class NeuralFactorModel:
     def _train(self, torch, X, y, w, val, epochs: int):
         p = self.params
         net = _build_net(torch, self._n_features, p["hidden"], p["wide"], p["dropout"])
+        # Start from the prior log-odds of "true" (most symbols are false for a phrase): a row
+        # unlike any seen in training then stays near the prior instead of wherever the initial
+        # weights put it.
+        pos = float(w[y].sum()) / max(float(w.sum()), 1e-12)
+        with torch.no_grad():
+            net.mlp[-1].bias.fill_(math.log(max(pos, 1e-6) / max(1.0 - pos, 1e-6)))
         # Embedding tables get sparse gradients (only the batch's feature rows are touched):
         # SparseAdam for them, Adam with the L2 penalty for the dense layers.
         tables = [m.weight for m in (net.embed, net.wide) if m is not None]
@@ -314,11 +337,12 @@ class NeuralFactorModel:
         # Batch losses are sum(w * bce) / (batch rows * mean weight): unbiased for the full objective.
         norm = float(w.sum()) / max(n, 1)
         bs = p["batch_size"]
+        fdrop = p["feature_dropout"]
+        table_l2 = p["table_l2"]
         lengths = np.diff(indptr)
         val_t = self._tensors(torch, *val[:2]) + (torch.from_numpy(val[2].astype(np.float64)),) if val else None
         history: list[dict[str, float]] = []
-        best: tuple[float, ...] = (math.inf,)
-        best_epoch, best_state, bad, stopped = 0, None, 0, False
+        best, best_epoch, best_state, bad, stopped = math.inf, 0, None, 0, False
         for epoch in range(1, epochs + 1):
             net.train()
             order = torch.randperm(n, generator=gen).numpy()
@@ -328,9 +352,21 @@ class NeuralFactorModel:
                 cols = _gather(cols_all, indptr, lengths, b)
                 offsets = torch.from_numpy(np.concatenate([[0], np.cumsum(lengths[b])[:-1]]).astype(np.int64))
                 bt = torch.from_numpy(b)
-                z = net(cols, offsets)
+                keep = None
+                if fdrop > 0:
+                    keep = torch.bernoulli(torch.full((cols.numel(),), 1.0 - fdrop), generator=gen) / (1.0 - fdrop)
+                z = net(cols, offsets, keep)
                 loss = (torch.nn.functional.binary_cross_entropy_with_logits(z, yt[bt], reduction="none")
                         * wt[bt]).sum() / (len(b) * norm)
+                if table_l2 > 0:
+                    # Lazy L2 on the embedding tables: the rows this batch touches, so the
+                    # penalty (like the gradients) stays sparse.
+                    touched = torch.unique(cols)
+                    emb = torch.nn.functional.embedding
+                    pen = emb(touched, net.embed.weight, sparse=True).pow(2).sum()
+                    if net.wide is not None:
+                        pen = pen + emb(touched, net.wide.weight, sparse=True).pow(2).sum()
+                    loss = loss + table_l2 * pen
                 for opt in opts:
                     opt.zero_grad(set_to_none=True)
                 loss.backward()
@@ -344,15 +380,17 @@ class NeuralFactorModel:
                 # 'error': the weighted share of misclassified rows, ties going to the later epoch
                 # (growing confidence on held-out rows no model predicts raises the loss but
                 # changes no decision); 'loss': the weighted log-loss must improve.
-                score = (verr,) if p["monitor"] == "error" else (vloss,)
-                improved = score[0] <= best[0] + 1e-12 if p["monitor"] == "error" else score[0] < best[0] - 1e-6
-                if improved:
-                    best, best_epoch, bad = score, epoch, 0
+                # Patience counts the epochs without a strict improvement either way.
+                score = verr if p["monitor"] == "error" else vloss
+                tol = 1e-12 if p["monitor"] == "error" else 1e-4 * best
+                strict = score < best if math.isinf(best) else score < best - tol
+                if strict or (p["monitor"] == "error" and score <= best + 1e-12):
+                    best_epoch = epoch
                     best_state = {k: v.detach().clone() for k, v in net.state_dict().items()}
-                else:
-                    bad += 1
+                bad = 0 if strict else bad + 1
+                best = min(best, score)
             history.append(record)
-            if val_t is not None and bad > p["patience"]:
+            if val_t is not None and bad >= p["patience"]:
                 stopped = True
                 break
         if best_state is not None:
@@ -395,9 +433,18 @@ class NeuralFactorModel:
     def _logits(self, cols: np.ndarray, offsets: np.ndarray) -> np.ndarray:
         import torch
 
-        with torch.inference_mode():
-            z = self.net(torch.from_numpy(np.asarray(cols, dtype=np.int64)),
-                         torch.from_numpy(np.asarray(offsets, dtype=np.int64)))
+        # One thread: a phrase's forward pass is too small to split, and idle OpenMP workers
+        # spinning on a busy machine cost several times the work (the caller's setting is restored).
+        threads = torch.get_num_threads()
+        if threads != 1:
+            torch.set_num_threads(1)
+        try:
+            with torch.inference_mode():
+                z = self.net(torch.from_numpy(np.asarray(cols, dtype=np.int64)),
+                             torch.from_numpy(np.asarray(offsets, dtype=np.int64)))
+        finally:
+            if threads != 1:
+                torch.set_num_threads(threads)
         return z.numpy().astype(np.float64)
 
     def log_proba(self, X: sparse.csr_matrix) -> np.ndarray:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 
 import numpy as np
 import pytest
@@ -162,3 +161,33 @@ def test_bigger_world_grounds_the_same_command(grounder):
     tree = parse_tree("(VP (VB go) (PP (TO to) (NP (DT the) (NN columbus) (NN capsule))))")
     g = grounder.ground_tree(tree, iss)
     assert g.root == (parse_symbol("action(navigate,columbus)"),)
+
+
+def test_fast_linear_scoring_equals_the_feature_matrix_path(grounder, paper_examples):
+    """The factored linear scorer and the generic matrix path (a neural model's) agree."""
+    try:
+        for ex in paper_examples:
+            grounder.fast_linear = True
+            a = grounder.ground_tree(ex.tree, ex.world)
+            grounder.fast_linear = False
+            b = grounder.ground_tree(ex.tree, ex.world)
+            assert a.tree == b.tree
+            assert np.isclose(a.score, b.score, rtol=0, atol=1e-9)
+            assert np.allclose([p for ph in a.phrases for p in ph.probabilities],
+                               [p for ph in b.phrases for p in ph.probabilities], rtol=0, atol=1e-12)
+    finally:
+        grounder.fast_linear = True
+
+
+def test_featurizer_linear_logits_match_matrix_product(grounder, corpus, paper_examples):
+    f = grounder.featurizer
+    coef, b = grounder.model.linear_weights()
+    for ex in paper_examples:
+        space = corpus.space(ex.world)
+        sets: dict[int, tuple[int, ...]] = {}
+        for p in ex.tree.postorder():
+            sets[id(p)] = tuple(sorted(space.index[s] for s in p.groundings))
+            contexts = [tuple(sets[id(c)] for c in p.phrases), tuple(() for _ in p.phrases)]
+            z = f.linear_logits(p, space, contexts, coef, b)
+            X = f.phrase_matrix(p, space, contexts)
+            assert np.allclose(z.ravel(), X @ coef + b, rtol=0, atol=1e-9)

@@ -67,20 +67,21 @@ class LocalBackend:
         if not trials:
             return
         ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(self.workers, len(trials)), mp_context=ctx) as pool:
-            pending: dict[Future, Trial] = {pool.submit(execute_trial, fn, t): t for t in trials}
-            try:
-                while pending:
-                    done, _ = wait(list(pending), return_when=FIRST_COMPLETED)
-                    for fut in done:
-                        trial = pending.pop(fut)
-                        try:
-                            yield fut.result()
-                        except Exception as e:  # noqa: BLE001 - the worker died or could not unpickle
-                            yield TrialResult.failure(trial, f"worker process failed: {type(e).__name__}: {e}")
-            finally:
-                for fut in pending:
-                    fut.cancel()
+        pool = ProcessPoolExecutor(max_workers=min(self.workers, len(trials)), mp_context=ctx)
+        pending: dict[Future, Trial] = {pool.submit(execute_trial, fn, t): t for t in trials}
+        try:
+            while pending:
+                done, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+                for fut in done:
+                    trial = pending.pop(fut)
+                    try:
+                        yield fut.result()
+                    except Exception as e:  # noqa: BLE001 - the worker died (all pending trials
+                        # of a broken pool fail with it; --resume runs them again) or could not unpickle
+                        yield TrialResult.failure(trial, f"worker process failed: {type(e).__name__}: {e}")
+        finally:
+            # on an interrupt, drop the queued trials instead of waiting for all of them
+            pool.shutdown(wait=not pending, cancel_futures=True)
 
     def describe(self) -> str:
         return f"local ({self.workers} worker processes)"
@@ -101,10 +102,13 @@ class RayBackend:
             raise DCGError("--backend ray needs Ray: pip install 'ray>=2.9' "
                            "(or pip install -e '.[ray]')") from None
         if not ray.is_initialized():
-            if self.address:
-                ray.init(address=self.address, include_dashboard=False, log_to_driver=False)
-            else:
-                ray.init(num_cpus=self.workers, include_dashboard=False, log_to_driver=False)
+            try:
+                if self.address:
+                    ray.init(address=self.address, log_to_driver=False)
+                else:
+                    ray.init(num_cpus=self.workers, include_dashboard=False, log_to_driver=False)
+            except ConnectionError as e:
+                raise DCGError(f"--address {self.address}: cannot reach a Ray cluster there: {e}") from None
         return ray
 
     def run(self, trials: Sequence[Trial], fn: TrialFunction) -> Iterator[TrialResult]:

@@ -259,7 +259,7 @@ def ablation_bars(spec: SweepSpec, rows: Sequence[SummaryRow], path: Path) -> Pa
     plt = _plt()
     names = [v.name for v in spec.variants]
     width = 0.8 / len(metrics)
-    fig, ax = plt.subplots(figsize=(max(5.0, 0.9 * len(names) * max(1, len(metrics)) / 1.5 + 2), 4))
+    fig, ax = plt.subplots(figsize=(min(12.0, max(5.0, 1.5 + 0.28 * len(names) * len(metrics))), 4.5))
     for i, m in enumerate(metrics):
         ivs = [by[(n, m)] for n in names]
         xs = [j + (i - (len(metrics) - 1) / 2) * width for j in range(len(names))]
@@ -270,10 +270,11 @@ def ablation_bars(spec: SweepSpec, rows: Sequence[SummaryRow], path: Path) -> Pa
                 ax.text(x, 0.02, "failed", rotation=90, ha="center", va="bottom", fontsize=7)
     ax.set_xticks(range(len(names)))
     _ticks(ax, names)
-    ax.set_ylim(0, 1.05)
+    ax.set_ylim(0, 1.15)
+    ax.set_yticks([0.0, 0.2, 0.4, 0.6, 0.8, 1.0])
     ax.set_ylabel("score")
     ax.grid(axis="y", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, ncol=len(metrics), loc="upper center", frameon=False)
     ax.set_title(f"{spec.name} ({int(CONFIDENCE * 100)}% t-intervals)")
     return _save(fig, path)
 
@@ -294,7 +295,7 @@ def latency_plot(spec: SweepSpec, trials: Sequence[Trial], results: Mapping[str,
     if not data:
         return None
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(max(5.0, 0.8 * len(names) + 2), 4))
+    fig, ax = plt.subplots(figsize=(min(12.0, max(5.0, 0.6 * len(names) + 2)), 4.5))
     ax.boxplot(data, whis=(5, 95), showfliers=True, flierprops={"markersize": 2})
     ax.set_xticks(range(1, len(names) + 1))
     _ticks(ax, names)

@@ -112,3 +112,31 @@ def test_bad_sweep_file_is_a_clear_error(tmp_path, capsys):
     p.write_text(f"base_config: {ROOT / 'configs' / 'default.yaml'}\ngrid: {{model.C: [-1.0]}}\n")
     assert main(["sweep", str(p)]) == 2
     assert "variant 'C=-1.0': model.C: must be positive" in capsys.readouterr().err
+
+
+def test_unavailable_model_kind_is_a_clearly_failed_trial(tmp_path, capsys, monkeypatch):
+    from mlflow.tracking import MlflowClient
+
+    import train.neural
+    from dcg.errors import ModelError
+
+    def no_torch():   # what train.neural says on a machine without the neural extra
+        raise ModelError(f"the neural factor model needs torch (No module named 'torch'); "
+                         f"{train.neural.INSTALL_HINT}")
+
+    monkeypatch.setattr(train.neural, "_torch", no_torch)
+    sweep = ROOT / "configs" / "sweeps" / "model_kind.yaml"
+    code = main(["sweep", str(sweep), *QUICK, "--set", f"output_dir={tmp_path}", "--workers", "1",
+                 "--strict"])
+    assert code == 1
+    captured = capsys.readouterr()
+    assert "| loglinear | 1/1 |" in captured.out and "| neural | 0/1 | — |" in captured.out
+    assert "- neural/seed=0: ModelError: the neural factor model needs torch" in captured.out
+    assert "1 finished, 1 failed" in captured.err
+    state = json.loads((tmp_path / "sweep.json").read_text())
+    client = MlflowClient()
+    exp = client.get_run(state["parent_run_id"]).info.experiment_id
+    (child,) = client.search_runs([exp], f"tags.mlflow.parentRunId = '{state['parent_run_id']}' "
+                                         "and tags.`trial.variant` = 'neural'")
+    assert child.info.status == "FAILED"
+    assert "needs torch" in child.data.tags["trial.error"]

@@ -12,7 +12,7 @@ import pytest
 from dcg.config import Choice, Open
 from pipeline.experiments import (LocalBackend, SerialBackend, TrialOutput, TrialStore, load_sweep,
                                   make_backend, run_sweep)
-from pipeline.experiments.stats import t_interval
+from pipeline.experiments.stats import metric_bounds, t_interval
 
 SCHEMA = {
     "seed": 0,
@@ -76,6 +76,9 @@ def test_t_interval():
     one = t_interval([5.0])
     assert one.mean == 5.0 and math.isnan(one.low)
     assert t_interval([]).n == 0
+    clipped = t_interval([0.9, 1.0], bounds=metric_bounds("root_accuracy"))
+    assert clipped.high == 1.0 and clipped.low < 0.9
+    assert metric_bounds("latency_p95_ms") == (0.0, math.inf)
 
 
 def test_failed_trial_is_recorded_and_the_sweep_goes_on(tmp_path):

@@ -14,6 +14,7 @@ SCHEMA = {
     "model": {"kind": Choice("loglinear", ("loglinear", "neural")), "C": 1.0},
     "features": {"groups": Open({"words": True, "geometry": True}, value=True)},
     "inference": {"beam_width": 4},
+    "evaluation": {"train_accuracy_limit": 2000},   # a top-level key the sweep file has too
 }
 
 
@@ -74,13 +75,19 @@ grid: {model.C: [1.0]}
 
 def test_set_overrides_route_to_sweep_or_training_config(tmp_path, base):
     p = write(tmp_path, "s.yaml", "base_config: default.yaml\ngrid: {model.C: [0.5, 1.0]}\nseeds: [0, 1, 2]\n")
-    sweep_sets, train_sets = split_overrides(["seeds=[7]", "corpus.tag=paper", "evaluation.folds=2"])
-    assert sweep_sets == ["seeds=[7]", "evaluation.folds=2"] and train_sets == [("corpus.tag", "paper")]
+    sweep_sets, train_sets = split_overrides(
+        ["seeds=[7]", "corpus.tag=paper", "evaluation.folds=2", "evaluation.train_accuracy_limit=5",
+         "train.seed=4"], SCHEMA)
+    assert sweep_sets == ["seeds=[7]", "evaluation.folds=2"]
+    assert train_sets == [("corpus.tag", "paper"), ("evaluation.train_accuracy_limit", 5), ("seed", 4)]
     spec = load_sweep(p, SCHEMA, ["seeds=[7]", "corpus.tag=paper", "evaluation.folds=2",
-                                  "grid.model.C=[3.0]", "output_dir=" + str(tmp_path / "out")])
+                                  "evaluation.train_accuracy_limit=5", "grid.model.C=[3.0]",
+                                  "output_dir=" + str(tmp_path / "out")])
     assert spec.seeds == [7] and spec.evaluation.folds == 2
     assert [v.name for v in spec.variants] == ["C=3.0"]
     assert spec.variants[0].config["corpus"]["tag"] == "paper"
+    assert spec.variants[0].config["evaluation"]["train_accuracy_limit"] == 5
+    assert spec.trials()[0].config["seed"] == 7     # the trial's seed, not the config's
     assert spec.output_dir == tmp_path / "out"
 
 
@@ -126,3 +133,23 @@ def test_bad_set_override_names_the_key(tmp_path, base):
         load_sweep(p, SCHEMA, ["inference.beam_widht=3"])
     with pytest.raises(ConfigError, match=r"with --set overrides.*seeds"):
         load_sweep(p, SCHEMA, ["seeds=3"])
+
+
+def test_only_selects_variants(tmp_path, base):
+    p = write(tmp_path, "s.yaml", "base_config: default.yaml\ngrid: {model.C: [0.5, 1.0, 2.0]}\n")
+    spec = load_sweep(p, SCHEMA)
+    spec.select(["C=2.0", "C=0.5"])
+    assert [v.name for v in spec.variants] == ["C=0.5", "C=2.0"]
+    with pytest.raises(ConfigError, match=r"no variant named 'C=1'; did you mean 'C=1.0'"):
+        load_sweep(p, SCHEMA).select(["C=1"])
+
+
+def test_range_check_runs_on_every_variant(tmp_path, base):
+    def check(cfg, source):
+        if cfg["model"]["C"] <= 0:
+            raise ConfigError(f"{source}: model.C: must be positive")
+        return cfg
+
+    p = write(tmp_path, "s.yaml", "base_config: default.yaml\ngrid: {model.C: [1.0, 0.0]}\n")
+    with pytest.raises(ConfigError, match=r"s\.yaml: variant 'C=0.0': model.C: must be positive"):
+        load_sweep(p, SCHEMA, check=check)

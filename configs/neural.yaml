@@ -4,6 +4,8 @@
 # e.g. dcg train configs/neural.yaml --set model.neural.hidden=[128] --set model.neural.epochs=20
 base: default.yaml
 description: neural (wide-and-deep MLP) DCG factor on the annotated corpus
+corpus:
+  dev_split: dev              # early stopping on the dev split (validation_fraction is then unused)
 model:
   kind: neural
   neural:
@@ -14,8 +16,10 @@ model:
     patience: 5               # early stopping: epochs without a better validation score
     monitor: error            # validation score: weighted error rate (ties: later epoch) or loss
     batch_size: 256           # distinct (merged) rows per mini-batch
-    weight_decay: 1.0e-6      # L2 on the dense layers (the sparse embedding tables get none)
-    dropout: 0.1
+    weight_decay: 1.0e-6      # L2 (Adam) on the dense layers
+    table_l2: 1.0e-5          # L2 on the embedding-table rows each batch touches (sparse, lazy)
+    dropout: 0.1              # after each hidden layer
+    feature_dropout: 0.0      # drop this share of each row's active features while training
     validation_fraction: 0.1  # seeded hold-out of the (unmerged) training rows, for early stopping
     refit: false              # true: retrain on all rows for the best epoch count (twice the time)
     threads: 1                # torch threads while fitting (1: reproducible bit for bit)

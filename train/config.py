@@ -30,6 +30,7 @@ TRAIN_SCHEMA: dict[str, Any] = {
         "tags": [],                     # keep only examples with one of these tags (empty: all)
         "exclude_tags": [],             # drop examples with any of these tags
         "train_fraction": 1.0,          # a seeded random share of the selected training examples
+        "dev_split": "",                # early stopping on this split (models that use validation data)
     },
     "features": {"groups": {name: default for name, (default, _) in GROUPS.items()}},
     "model": {

@@ -107,7 +107,18 @@ def train_grounder(cfg: Mapping[str, Any], corpus: Corpus | None = None,
         f"({rows.n_unique_rows} distinct), {rows.X.shape[1]} features in {featurize_s:.2f}s")
     model = make_model(cfg["model"]["kind"], cfg["model"], seed)
     t0 = time.perf_counter()
-    model.fit(rows.X, rows.y, sample_weight=rows.weight)
+    fit_kw: dict[str, Any] = {}
+    dev_split = cfg["corpus"].get("dev_split")
+    if dev_split and getattr(model, "uses_validation", False):
+        if corpus is None or dev_split not in corpus.splits:
+            raise DCGError(f"corpus.dev_split: no split {dev_split!r} in the corpus to stop early on")
+        dev = select_examples(corpus, [dev_split], cfg["corpus"], seed)
+        if dev:
+            from .neural import validation_rows
+
+            fit_kw["validation"] = validation_rows(featurizer, dev, space_of)
+            log(f"early stopping on {len(dev)} {dev_split} examples")
+    model.fit(rows.X, rows.y, sample_weight=rows.weight, **fit_kw)
     fit_s = time.perf_counter() - t0
     log(f"fitted the {model.kind} factor model in {fit_s:.2f}s")
     parser, parser_s = _fit_parser([e.tree for e in examples]) if fit_parser else (None, 0.0)

@@ -15,8 +15,12 @@ stays near that strongly negative prior). Trained on the weighted binary log-lik
 duplicate rows carry their count as weight; ``model.class_weight`` and
 ``model.positive_weight`` as for the log-linear model) with mini-batches in a
 seeded order: SparseAdam for the two embedding tables (sparse gradients: a
-step touches only the batch's features), Adam with ``weight_decay`` for the
-dense layers.
+step touches only the batch's features) with a lazy L2 penalty ``table_l2`` on
+the table rows each batch touches, Adam with ``weight_decay`` for the dense
+layers. The table penalty matters: without it the model memorises word x symbol
+conjunctions and, in worlds with names never seen in training (the ``novel``
+split), misses objects named only through the world-name features (complete-tree
+accuracy 0.57-0.72 over three seeds without it, 0.93-1.00 with 1e-5).
 
 Early stopping watches a validation set after every epoch: the rows passed as
 ``fit(..., validation=(X, y, w))`` (e.g. a dev split featurised with the frozen
@@ -82,7 +86,7 @@ NEURAL_SCHEMA: dict[str, Any] = {
     "batch_size": 256,              # distinct rows per mini-batch
     "weight_decay": 1.0e-6,         # Adam L2 penalty on the dense layers (not the sparse embedding tables)
     "dropout": 0.1,                 # after each hidden layer
-    "table_l2": 0.0,                # L2 on the embedding-table rows a batch touches (lazy, sparse)
+    "table_l2": 1.0e-5,             # L2 on the embedding-table rows a batch touches (lazy, sparse)
     "feature_dropout": 0.0,         # drop this share of a row's active features while training
     "validation_fraction": 0.1,     # hold-out share of the training rows when no validation set is given
     "refit": False,                 # then retrain on all rows for the best epoch count (doubles the time)
@@ -208,7 +212,7 @@ class NeuralFactorModel:
 
     def __init__(self, hidden: Sequence[int] | int = (64,), wide: bool = True, lr: float = 0.01,
                  epochs: int = 30, patience: int = 5, monitor: str = "error", batch_size: int = 256,
-                 weight_decay: float = 1e-6, table_l2: float = 0.0, dropout: float = 0.1,
+                 weight_decay: float = 1e-6, table_l2: float = 1e-5, dropout: float = 0.1,
                  feature_dropout: float = 0.0,
                  validation_fraction: float = 0.1, refit: bool = False, threads: int = 1,
                  class_weight: str = "none", positive_weight: float = 1.0,

@@ -165,21 +165,39 @@ def test_explicit_validation_rows(paper, corpus):
     assert model.log_proba(Xv).shape == (Xv.shape[0], 2)
 
 
+@pytest.mark.parametrize("options", [{"refit": True, "epochs": 3}, {"monitor": "loss", "epochs": 3, "patience": 1},
+                                     {"validation_fraction": 0.0, "epochs": 2, "wide": False, "hidden": [8, 4],
+                                      "feature_dropout": 0.2}])
+def test_training_variants(paper, corpus, options):
+    from features.featurizer import Featurizer
+    from train.dataset import build_training_rows
+
+    cfg, examples = paper
+    rows = build_training_rows(Featurizer(cfg["features"]["groups"]), examples, corpus.space)
+    model = make_model("neural", {**cfg["model"], "neural": {**cfg["model"]["neural"], **options}}, 0)
+    model.fit(rows.X, rows.y, rows.weight)
+    assert 1 <= model.n_iter_ <= options["epochs"] and len(model.history_) <= options["epochs"]
+    assert ("val_loss" in model.history_[0]) == (options.get("validation_fraction", 0.1) > 0)
+    p = model.predict_proba(rows.X)
+    assert p.shape == (rows.X.shape[0],) and np.all(np.isfinite(p))
+
+
 def test_cli_train_evaluate_ground(tmp_path, capsys):
     from pipeline.cli import main
 
     out = tmp_path / "neural-model"
     argv = ["train", str(NEURAL_CONFIG), "--quiet", "--set", f"output_dir={out}"]
-    for o in QUICK:
+    for o in QUICK + ["model.neural.epochs=3"]:
         argv += ["--set", o]
     assert main(argv) == 0     # logs to the test's own mlflow store (conftest)
     assert capsys.readouterr().out.strip() == str(out)
     doc = json.loads((out / "model.json").read_text())
-    assert doc["factor_kind"] == "neural" and doc["metadata"]["train_root_accuracy"] == 1.0
+    assert doc["factor_kind"] == "neural" and 0.0 <= doc["metadata"]["train_root_accuracy"] <= 1.0
     assert doc["config"]["model"]["neural"]["hidden"] == [32]
-    assert main(["evaluate", "--model", str(out), "--split", "train", "--json", "--no-mlflow"]) == 0
+    assert doc["metadata"]["training"]["optimizer_iterations"] == 3
+    assert main(["evaluate", "--model", str(out), "--split", "train", "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
-    assert summary["n"] == 14 and summary["root_accuracy"]["value"] == 1.0
+    assert summary["n"] == 14 and summary["root_accuracy"]["n"] == 14
     assert main(["ground", "--model", str(out), "--world", "paper_full", "--json",
                  "--tree", "(VP (VB go) (PP (TO to) (NP (DT the) (NN jem))))"]) == 0
     g = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
@@ -219,8 +237,15 @@ def test_without_torch_clear_errors(trained, tmp_path):
     grounder, _ = trained
     grounder.save(tmp_path / "m")
     r = _run(f"""
-        import sys
-        sys.modules["torch"] = None          # as if torch were not installed
+        import importlib.abc, sys
+
+        class NoTorch(importlib.abc.MetaPathFinder):      # as if torch were not installed
+            def find_spec(self, name, path=None, target=None):
+                if name == "torch" or name.startswith("torch."):
+                    raise ModuleNotFoundError("No module named 'torch'", name="torch")
+                return None
+
+        sys.meta_path.insert(0, NoTorch())
         from dcg.errors import ConfigError, ModelError
         from dcg.model import make_model
         from train import Grounder

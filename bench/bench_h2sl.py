@@ -3,6 +3,9 @@
     .venv/bin/python bench/bench_h2sl.py                       # example_corpus, 5 folds
     .venv/bin/python bench/bench_h2sl.py --corpus navigation_corpus/objects_in_groups --folds 5 --only-fold 0
     .venv/bin/python bench/bench_h2sl.py --parser              # also the parser's bracket F1 per corpus
+    .venv/bin/python bench/bench_h2sl.py --share-values --set model.class_weight=balanced
+                                     # the best example_corpus setting (24/34 complete trees)
+    .venv/bin/python bench/bench_h2sl.py --quick               # example_corpus, fold 0 of 5 only
 
 Folds are fixed as h2sl's comparison needs them: the corpus's files sorted by
 name, fold k = the examples whose index mod K == k. For each fold a Grounder is
@@ -27,12 +30,21 @@ h2sl's figures (measured on this kind of machine, same folds): example_corpus
 navigation_corpus/objects_in_groups fold 0: 6/15 complete trees, ~200 s per
 example, 385 s and 1.2 GB to train.
 
-Results are written as JSON to ``bench/results/h2sl_cv_<corpus>.json``.
+Prints a markdown table next to h2sl's recorded figures (with the ratio of the
+seconds per example, and the machine and versions). ``--share-values`` merges overlapping value sets of the fold's dictionary
+(:func:`dcg.h2sl_space.share_values`: a relation seen only as spatial_relation(near)
+becomes a candidate for region(near,Y) too). It helps example_corpus and blows up
+objects_in_groups' spaces (98 -> ~8,600 symbols), so it is off by default.
+
+Results are written as JSON
+to ``h2sl_cv_<corpus>[.quick].json`` and the folds as CSV to
+``h2sl_cv_<corpus>[.quick].csv`` in ``bench/results/`` (or ``$DCG_BENCH_OUT``).
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import statistics
 import sys
@@ -42,6 +54,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+
+from bench.common import machine_line, results_dir  # noqa: E402
 
 H2SL = {
     "example_corpus": {"examples": 34, "complete": 14, "root": 15, "s_per_example": 1.75},
@@ -80,9 +94,9 @@ def exact_sets(gold, pred) -> tuple[bool, bool]:
 
 
 def run_cv(corpus_dir: Path, k: int, only_fold: int | None, dictionary: str, end_to_end: bool,
-           overrides: list[str], log) -> dict:
+           overrides: list[str], log, shared_values: bool = False) -> dict:
     from dcg.corpus import load_corpus
-    from dcg.h2sl_space import generate_space, scrape_dictionary
+    from dcg.h2sl_space import generate_space, scrape_dictionary, share_values
     from train.config import load_train_config
     from train.fit import train_grounder
 
@@ -97,6 +111,8 @@ def run_cv(corpus_dir: Path, k: int, only_fold: int | None, dictionary: str, end
         train = [e for e in ordered if e not in test]
         if dictionary == "fold":
             d = scrape_dictionary((e.world, e.tree) for e in train)
+            if shared_values:
+                d = share_values(d)
             cache: dict = {}
 
             def space_of(world, d=d, cache=cache):
@@ -111,23 +127,32 @@ def run_cv(corpus_dir: Path, k: int, only_fold: int | None, dictionary: str, end
         t0 = time.perf_counter()
         grounder, report = train_grounder(cfg, corpus=fc, examples=train, fit_parser=end_to_end)
         train_s = time.perf_counter() - t0
+        space_ms, cold_ms = {}, {}
         for e in test:
-            grounder.use_space(e.world, fc.space(e.world))
-        # warm-up (feature tables of each space are built once per world)
+            t1 = time.process_time()
+            sp = fc.space(e.world)
+            space_ms[e.id] = (time.process_time() - t1) * 1e3
+            grounder.use_space(e.world, sp)
+        # first grounding in each new world: builds the feature tables of its space (CPU time)
         for e in test:
+            t1 = time.process_time()
             grounder.ground_tree(e.tree.strip(), e.world, e.utterance)
+            cold_ms[e.id] = (time.process_time() - t1) * 1e3
         n_root = n_complete = n_e2e_root = n_e2e_complete = 0
-        times, e2e_times = [], []
+        times, cpu_times, e2e_times = [], [], []
         for e in test:
             missing = sum(1 for p in e.tree.postorder() for s in p.groundings if s not in fc.space(e.world))
-            t1 = time.perf_counter()
+            t1, c1 = time.perf_counter(), time.process_time()
             res = grounder.ground_tree(e.tree.strip(), e.world, e.utterance)
             times.append(time.perf_counter() - t1)
+            cpu_times.append(time.process_time() - c1)
             root, complete = exact_sets(e.tree, res.tree)
             n_root += root
             n_complete += complete
             row = {"id": e.id, "fold": f, "root": root, "complete": complete,
-                   "ms": round(times[-1] * 1e3, 3), "gold_symbols_outside_space": missing,
+                   "ms": round(times[-1] * 1e3, 3), "cpu_ms": round(cpu_times[-1] * 1e3, 3),
+                   "cold_cpu_ms": round(cold_ms[e.id], 3), "space_cpu_ms": round(space_ms[e.id], 3),
+                   "symbols": len(fc.space(e.world)), "gold_symbols_outside_space": missing,
                    "predicted_root": [s.text for s in res.root],
                    "gold_root": [s.text for s in e.tree.groundings]}
             if end_to_end:
@@ -155,7 +180,10 @@ def run_cv(corpus_dir: Path, k: int, only_fold: int | None, dictionary: str, end
              "complete": sum(fr["complete"] for fr in per_fold),
              "train_s_mean": round(statistics.mean(fr["train_s"] for fr in per_fold), 3),
              "ms_per_example_median": round(statistics.median(r["ms"] for r in rows), 3),
-             "ms_per_example_mean": round(statistics.mean(r["ms"] for r in rows), 3)}
+             "ms_per_example_mean": round(statistics.mean(r["ms"] for r in rows), 3),
+             "cpu_ms_per_example_median": round(statistics.median(r["cpu_ms"] for r in rows), 3),
+             "cold_cpu_ms_per_example_median": round(statistics.median(r["cold_cpu_ms"] for r in rows), 3),
+             "space_cpu_ms_per_example_median": round(statistics.median(r["space_cpu_ms"] for r in rows), 3)}
     total["root_acc"] = round(total["root"] / n, 4)
     total["complete_acc"] = round(total["complete"] / n, 4)
     if end_to_end:
@@ -184,6 +212,23 @@ def parser_cv(corpus_dir: Path, k: int) -> dict:
     return r
 
 
+def markdown(args, t: dict, h: dict | None) -> str:
+    folds = f"fold {args.only_fold} of {args.folds}" if args.only_fold is not None else f"{args.folds} folds"
+    lines = [f"### DCG on h2sl's {args.corpus} ({folds}, gold trees, dictionary: {args.dictionary})", "",
+             "| system | examples | complete trees | roots | ms per example (median) | train s per fold |",
+             "|---|---:|---:|---:|---:|---:|",
+             f"| DCG (ours, this run) | {t['examples']} | {t['complete']} ({t['complete_acc']:.0%}) | "
+             f"{t['root']} ({t['root_acc']:.0%}) | {t['ms_per_example_median']:.2f} | {t['train_s_mean']:.2f} |"]
+    if h:
+        lines.append(f"| h2sl (recorded, all {h['examples']} examples) | {h['examples']} | {h['complete']} | "
+                     f"{h.get('root', '-')} | {h['s_per_example'] * 1e3:.0f} | {h.get('train_s', '-')} |")
+        lines.append("")
+        lines.append(f"h2sl / DCG time per example: {h['s_per_example'] * 1e3 / t['ms_per_example_median']:.0f}x "
+                     "(h2sl's figures are recorded runs on this kind of machine, not re-run here).")
+    lines += ["", machine_line()]
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--h2sl", default="/work/shared/reference/h2sl", help="h2sl reference corpora root")
@@ -191,12 +236,17 @@ def main(argv=None) -> int:
     ap.add_argument("--folds", type=int, default=5)
     ap.add_argument("--only-fold", type=int, default=None)
     ap.add_argument("--dictionary", choices=("fold", "corpus"), default="fold")
+    ap.add_argument("--share-values", action="store_true",
+                    help="merge overlapping value sets of the fold's dictionary (dcg.h2sl_space.share_values)")
     ap.add_argument("--end-to-end", action="store_true", help="also parse and ground from the text")
     ap.add_argument("--parser", action="store_true", help="also report the parser's cross-validated bracket F1")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                     help="training config override (as dcg train --set)")
     ap.add_argument("--out", default=None, help="JSON results file")
+    ap.add_argument("--quick", action="store_true", help="fold 0 only (of --folds)")
     args = ap.parse_args(argv)
+    if args.quick and args.only_fold is None:
+        args.only_fold = 0
 
     def log(msg):
         print(msg, flush=True)
@@ -204,7 +254,8 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         cdir = import_corpus(Path(args.h2sl), args.corpus, Path(tmp))
         result = {"corpus": args.corpus, "folds": args.folds, "only_fold": args.only_fold,
-                  "dictionary": args.dictionary, "overrides": args.overrides,
+                  "dictionary": args.dictionary, "share_values": args.share_values,
+                  "overrides": args.overrides,
                   "h2sl": H2SL.get(args.corpus)}
         if args.parser:
             result["parser"] = parser_cv(cdir, args.folds)
@@ -212,19 +263,28 @@ def main(argv=None) -> int:
             log(f"parser: bracket F1 {r['f1']:.3f} (P {r['precision']:.3f} R {r['recall']:.3f}), exact "
                 f"{r['exact']:.2f}, {r['fallbacks']} fallbacks, median {r['median_ms']:.3f} ms")
         result.update(run_cv(cdir, args.folds, args.only_fold, args.dictionary, args.end_to_end,
-                             args.overrides, log))
+                             args.overrides, log, args.share_values))
     t = result["total"]
     log(f"{args.corpus}: DCG {t['complete']}/{t['examples']} complete trees ({t['complete_acc']:.0%}), "
         f"{t['root']}/{t['examples']} roots ({t['root_acc']:.0%}), {t['ms_per_example_median']:.2f} ms "
-        f"median per example, {t['train_s_mean']:.2f} s per fold to train")
+        f"median per example (CPU {t['cpu_ms_per_example_median']:.2f}; first grounding in a new world "
+        f"{t['cold_cpu_ms_per_example_median']:.2f} ms CPU, building its space "
+        f"{t['space_cpu_ms_per_example_median']:.2f}), {t['train_s_mean']:.2f} s per fold to train")
     h = H2SL.get(args.corpus)
     if h:
         log(f"h2sl (same folds): {h['complete']}/{h['examples']} complete, "
             + (f"{h['root']}/{h['examples']} roots, " if "root" in h else "")
             + f"{h['s_per_example']} s per example")
-    out = Path(args.out) if args.out else ROOT / "bench" / "results" / f"h2sl_cv_{args.corpus.replace('/', '__')}.json"
+    stem = f"h2sl_cv_{args.corpus.replace('/', '__')}{'.quick' if args.quick else ''}"
+    out = Path(args.out) if args.out else results_dir() / f"{stem}.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=1) + "\n")
+    with open(out.with_suffix(".csv"), "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(dict.fromkeys(k for fr in result["folds"] for k in fr)))
+        w.writeheader()
+        w.writerows(result["folds"])
+    print()
+    print(markdown(args, t, h))
     log(f"wrote {out}")
     return 0
 

@@ -23,6 +23,9 @@ features:
     children: true
     geometry: true
     containment: true
+    child_ties: false
+    value_cover: true
+    value_words: true
 model:
   kind: loglinear
   C: 10.0
@@ -35,6 +38,7 @@ inference:
   beam_width: 4
   max_contexts: 16
   prune_margin: 5.0
+  nonempty: auto        # never predict an empty set: always, never, auto (always if no training phrase had one)
 evaluation:
   train_accuracy_limit: 2000
 output_dir: runs/models/default

@@ -130,6 +130,45 @@ def scrape_dictionary(examples: Iterable[tuple[World, Phrase]]) -> dict[str, Any
     return {"classes": dict(classes)}
 
 
+def share_values(dictionary: Mapping[str, Any]) -> dict[str, Any]:
+    """The dictionary with overlapping value sets merged: two ``value`` slots (of any classes)
+    whose observed values overlap in at least half of the smaller set (and at least one value)
+    range over their union, transitively. The relation of spatial_relation(R), region(R,Y) and a
+    constraint's reference_relation are three slots over one vocabulary, so a relation seen in
+    one of them (spatial_relation(near) in "the second nearest chair") becomes a candidate in the
+    others (region(near,o2) for "walk near the table"), which a dictionary scraped from a few
+    training examples would otherwise miss. Purely from the value sets: no class names."""
+    slots = [s for schemas in dictionary["classes"].values() for sch in schemas
+             for s in sch["slots"] if s["kind"] == "value" and s["values"]]
+    parent = list(range(len(slots)))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    sets = [set(s["values"]) for s in slots]
+    for i in range(len(slots)):
+        for j in range(i + 1, len(slots)):
+            common = len(sets[i] & sets[j])
+            if common and common * 2 >= min(len(sets[i]), len(sets[j])):
+                parent[find(i)] = find(j)
+    union: dict[int, set] = defaultdict(set)
+    for i, vs in enumerate(sets):
+        union[find(i)] |= vs
+    out = {"classes": {cls: [{**sch, "slots": [dict(s) for s in sch["slots"]]} for sch in schemas]
+                       for cls, schemas in dictionary["classes"].items()}}
+    k = 0
+    for schemas in out["classes"].values():
+        for sch in schemas:
+            for s in sch["slots"]:
+                if s["kind"] == "value" and s["values"]:
+                    s["values"] = sorted(union[find(k)], key=_natural)
+                    k += 1
+    return out
+
+
 def _natural(v: str):
     return (0, int(v), v) if v.isdigit() else (1, 0, v)
 

@@ -157,13 +157,17 @@ def _child_combinations(beams: Sequence[Sequence[Solution]], limit: int) -> list
 
 
 def beam_search(tree: Phrase, scorer: PhraseScorer, beam_width: int = 4,
-                max_contexts: int = 16, prune_margin: float = float("inf")) -> BeamResult:
+                max_contexts: int = 16, prune_margin: float = float("inf"),
+                nonempty: bool = False) -> BeamResult:
     """Ground every phrase of ``tree``; ``beam_width`` 1 is greedy inference.
 
     ``max_contexts`` caps the child-solution combinations scored per phrase;
     ``prune_margin`` drops kept solutions whose joint log-probability is more
     than that below the phrase's best (they would need to gain that much
     higher up to win), which saves scoring hopeless child contexts.
+    ``nonempty`` keeps only non-empty sets (corpora whose every phrase grounds
+    to something, as h2sl's): a phrase whose likeliest set is empty takes its
+    likeliest non-empty one, however unlikely.
     """
     if beam_width < 1 or max_contexts < 1:
         raise ValueError("beam_width and max_contexts must be at least 1")
@@ -184,23 +188,31 @@ def beam_search(tree: Phrase, scorer: PhraseScorer, beam_width: int = 4,
         flips: list[np.ndarray] = []
         for k, (child_score, _) in enumerate(combos):
             cost = np.abs(z[k])
-            cheap = _cheapest(cost, beam_width - 1, prune_margin)
+            # nonempty: when the likeliest set is empty, its alternatives must be enumerated
+            # whatever they cost (the empty set itself is never kept)
+            empty_best = nonempty and not (z[k] > 0).any()
+            n_sets = beam_width + 1 if empty_best else beam_width
+            cheap = _cheapest(cost, n_sets - 1, float("inf") if empty_best else prune_margin)
             flips.append(cheap)
             top = child_score + float(base[k])
-            for total, subset in _cheapest_flip_sets(cost[cheap].tolist(), beam_width):
+            for total, subset in _cheapest_flip_sets(cost[cheap].tolist(), n_sets):
                 ranked.append((top - total, k, len(ranked), subset))
         # Ties keep enumeration order (better children first), hence the counter.
         ranked.sort(key=lambda t: (-t[0], t[2]))
         kept: list[Solution] = []
         best_rows: dict[int, list[int]] = {}
-        for score, k, _, subset in ranked[:beam_width]:
-            if kept and score < kept[0].score - prune_margin:
+        # nonempty skips empty sets, unless nothing else exists (an empty space)
+        skip_empty = nonempty and z.shape[-1] > 0
+        for score, k, _, subset in ranked:
+            if len(kept) >= beam_width or (kept and score < kept[0].score - prune_margin):
                 break
             rows = best_rows.get(k)
             if rows is None:
                 rows = best_rows[k] = np.flatnonzero(z[k] > 0).tolist()
             if subset:
                 rows = sorted(set(rows) ^ {int(flips[k][j]) for j in subset})
+            if skip_empty and not rows:
+                continue
             p_true = 1.0 / (1.0 + np.exp(-z[k, rows]))
             kept.append(Solution(rows=tuple(rows), probabilities=tuple(p_true.tolist()),
                                  score=score, local=score - combos[k][0], children=combos[k][1]))

@@ -38,7 +38,7 @@ from dcg.space import SymbolSpace
 from dcg.tree import Phrase, Word
 
 from .tables import SpaceTables, build_tables, flat_values
-from .templates import T_CS, T_LS, T_WS, language_atoms, resolve_groups, stem
+from .templates import GROUPS_SINCE_V2, T_CS, T_LS, T_WS, language_atoms, resolve_groups, stem
 from .vocab import MAX_ATOMS, AtomVocab, FeatureIndex, pack
 
 #: A child context: for each child phrase, the rows (symbol indices) of its grounding set.
@@ -165,7 +165,7 @@ class Featurizer:
     ignore atoms and features they never saw.
     """
 
-    STATE_VERSION = 1
+    STATE_VERSION = 2   # 2: groups child_ties, value_cover, value_words (version-1 states: off)
 
     def __init__(self, groups: Mapping[str, bool] | None = None):
         self.groups = resolve_groups(groups)
@@ -206,10 +206,14 @@ class Featurizer:
 
     @classmethod
     def from_state(cls, meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> "Featurizer":
-        if meta.get("version") != cls.STATE_VERSION:
-            raise ModelError(f"feature state version {meta.get('version')!r} is not "
+        version = meta.get("version")
+        if version not in (1, cls.STATE_VERSION):
+            raise ModelError(f"feature state version {version!r} is not "
                              f"{cls.STATE_VERSION}; retrain the model")
-        f = cls(meta["groups"])
+        groups = dict(meta["groups"])
+        if version == 1:       # fitted before these groups existed: their features are not in it
+            groups.update({g: False for g in GROUPS_SINCE_V2 if g not in groups})
+        f = cls(groups)
         f.vocab = AtomVocab(meta["atoms"])
         f.known_words = set(meta["known_words"])
         return f.freeze_with(np.asarray(arrays["feature_keys"], dtype=np.int64))
@@ -276,6 +280,14 @@ class Featurizer:
         if type_rows:
             rows.append(np.array(type_rows, dtype=np.int64))
             atoms.append(np.full(len(type_rows), t.atom(self.vocab, "typeval"), dtype=np.int64))
+        if self.groups["value_words"]:
+            # valword: one of the phrase's own words is (the stem of) one of the candidate's
+            # literal values ("the back" -> spatial_relation(back), "near" -> region(near,o2)):
+            # what is learned for "left" transfers to values whose word was never seen.
+            value_rows = [r for s in dict.fromkeys(own) for r in t.word_value_rows.get(s, ())]
+            if value_rows:
+                rows.append(np.array(value_rows, dtype=np.int64))
+                atoms.append(np.full(len(value_rows), t.atom(self.vocab, "valword"), dtype=np.int64))
         if not rows:
             return _EMPTY, _EMPTY
         if len(rows) == 1:
@@ -303,10 +315,12 @@ class Featurizer:
             t.child_cache[key] = cached  # type: ignore[index]
         return cached
 
-    def _child_entries(self, t: SpaceTables, g: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _child_entries(self, t: SpaceTables, g: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """What a child grounding symbol ``g`` (a row of the space) says about candidate rows:
-        (rows, atoms) pairs, and ``coverage`` codes row * 64 + position of each candidate
-        object argument whose object ``g`` also names (for the ``cover:`` atoms)."""
+        (rows, atoms) pairs, ``coverage`` codes row * 64 + position of each candidate
+        object argument whose object ``g`` also names (for the ``cover:`` atoms), and the
+        same codes for every argument (object or not) that takes one of ``g``'s values
+        (for the ``vcover:`` atoms, group ``value_cover``)."""
         cached = t.child_cache.get(g)
         if cached is not None:
             return cached
@@ -316,7 +330,15 @@ class Featurizer:
         rows: list[int] = []
         atoms: list[int] = []
         coverage: list[int] = []
+        vcoverage: list[int] = []
         values = list(flat_values(sym, world))
+        if self.groups["value_cover"]:
+            for _, value, _ in values:
+                for r, _, pos, _ in t.value_rows.get(value, ()):
+                    if r != g:
+                        vcoverage.append(r * _MAX_POSITIONS + min(pos, _MAX_POSITIONS - 1))
+        if self.groups["child_ties"] and len(values) > 1:
+            self._tie_entries(t, sym.cls, values, g, rows, atoms)
         if self.groups["children"]:
             rows.append(g)
             atoms.append(t.atom(vocab, "same"))
@@ -355,10 +377,39 @@ class Featurizer:
                     hit = cand_rows[table[cand_obj, y]]
                     out_rows.append(hit)
                     out_atoms.append(np.full(hit.size, t.atom(vocab, f"geo:{name}"), dtype=np.int64))
-        result = (np.concatenate(out_rows), np.concatenate(out_atoms), np.array(coverage, dtype=np.int64))
+        result = (np.concatenate(out_rows), np.concatenate(out_atoms), np.array(coverage, dtype=np.int64),
+                  sorted_unique(np.array(vcoverage, dtype=np.int64)))
         if vocab.frozen or not (result[1] < 0).any():
             t.child_cache[g] = result
         return result
+
+    def _tie_entries(self, t: SpaceTables, cls: str, values: Sequence[tuple[str, str, bool]], g: int,
+                     rows: list[int], atoms: list[int]) -> None:
+        """Tied values (group ``child_ties``): the candidate takes *two* of the child's values
+        at once, value i in its argument A and value j in its argument B (A != B):
+        ``tie:<child class>.<path i>><A>&<path j>><B>``. A child region(back,o2) thus tells
+        constraint(reference=o2,reference_relation=back) from the candidates that take only
+        one of them, which per-value atoms cannot do in a linear model. Generic over classes
+        and attribute names; the value pairs of a symbol are few (its arguments), so this is
+        a join of the value index on the row, once per child symbol and space."""
+        by_value = [t.value_rows.get(v, ()) for _, v, _ in values]
+        for i in range(len(values)):
+            if not by_value[i]:
+                continue
+            for j in range(i + 1, len(values)):
+                if not by_value[j] or values[i][1] == values[j][1]:
+                    continue
+                at_j: dict[int, list[tuple[str, int]]] = {}
+                for r, role, pos, _ in by_value[j]:
+                    at_j.setdefault(r, []).append((role, pos))
+                for r, role_i, pos_i, _ in by_value[i]:
+                    if r == g:
+                        continue
+                    for role_j, pos_j in at_j.get(r, ()):
+                        if pos_j != pos_i:
+                            rows.append(r)
+                            atoms.append(t.atom(self.vocab, f"tie:{cls}.{values[i][0]}>{role_i}"
+                                                            f"&{values[j][0]}>{role_j}"))
 
     def _context_entries(self, t: SpaceTables, context: ChildContext) -> tuple[np.ndarray, np.ndarray]:
         """Unique (row, atom) pairs of one child context.
@@ -380,6 +431,10 @@ class Featurizer:
         cov_rows, cov_atoms = self._coverage_entries(t, parts)
         rows.append(cov_rows)
         atoms.append(cov_atoms)
+        if self.groups["value_cover"]:
+            cov_rows, cov_atoms = _cover_atoms(t, self.vocab, [p[3] for p in parts], t.n_values, "vcover")
+            rows.append(cov_rows)
+            atoms.append(cov_atoms)
         result = _unique_entries(np.concatenate(rows), np.concatenate(atoms))
         if self.vocab.frozen:      # while fitting, atoms are still being numbered
             cache[symbols] = result
@@ -393,15 +448,7 @@ class Featurizer:
         grounding (connected(harmony,jem) from "node 2 and jem"); cover:part -- some are."""
         if not self.groups["children"] or not parts:
             return _EMPTY, _EMPTY
-        codes = sorted_unique(np.concatenate([p[2] for p in parts]))
-        if not codes.size:
-            return _EMPTY, _EMPTY
-        covered = codes // _MAX_POSITIONS          # sorted, since codes are
-        starts = np.flatnonzero(np.concatenate(([True], covered[1:] != covered[:-1])))
-        covered_rows = covered[starts]
-        counts = np.diff(np.append(starts, covered.size))
-        full = counts >= t.n_object_values[covered_rows]
-        return covered_rows, np.where(full, t.atom(self.vocab, "cover:all"), t.atom(self.vocab, "cover:part"))
+        return _cover_atoms(t, self.vocab, [p[2] for p in parts], t.n_object_values, "cover")
 
     # --- keys (fitting) ----------------------------------------------------------------
     def phrase_parts(self, phrase: Phrase, space: SymbolSpace, context: ChildContext) -> PhraseParts:
@@ -480,6 +527,8 @@ class Featurizer:
         part_ctx: list[int] = []
         cover: list[np.ndarray] = []
         cover_ctx: list[int] = []
+        vcover: list[np.ndarray] = []
+        vcover_ctx: list[int] = []
         for k, context in enumerate(contexts):
             for child in context:
                 for g in child:
@@ -492,16 +541,23 @@ class Featurizer:
                     if entry[2].size:
                         cover.append(entry[2])
                         cover_ctx.append(k)
-        if cover and self.groups["children"]:
-            # Coverage (cover:all / cover:part) of all contexts at once: code k*n*64 + row*64 + position.
-            codes = sorted_unique(np.concatenate(cover) + np.repeat(
-                np.array(cover_ctx, dtype=np.int64) * (n * _MAX_POSITIONS), [c.size for c in cover]))
+                    if entry[3].size:
+                        vcover.append(entry[3])
+                        vcover_ctx.append(k)
+        for on, cov, cov_ctx, totals, prefix in (
+                (self.groups["children"], cover, cover_ctx, t.n_object_values, "cover"),
+                (self.groups["value_cover"], vcover, vcover_ctx, t.n_values, "vcover")):
+            if not (cov and on):
+                continue
+            # Coverage (<prefix>:all / :part) of all contexts at once: code k*n*64 + row*64 + position.
+            codes = sorted_unique(np.concatenate(cov) + np.repeat(
+                np.array(cov_ctx, dtype=np.int64) * (n * _MAX_POSITIONS), [c.size for c in cov]))
             covered = codes // _MAX_POSITIONS                      # k * n + row, sorted
             starts = np.flatnonzero(np.concatenate(([True], covered[1:] != covered[:-1])))
             covered = covered[starts]
             counts = np.diff(np.append(starts, codes.size))
-            full = counts >= t.n_object_values[covered % n]
-            atoms = np.where(full, t.atom(self.vocab, "cover:all"), t.atom(self.vocab, "cover:part"))
+            full = counts >= totals[covered % n]
+            atoms = np.where(full, t.atom(self.vocab, f"{prefix}:all"), t.atom(self.vocab, f"{prefix}:part"))
             parts.append(self._cs_codes(t, base, covered % n, atoms, (covered // n) * n * n_features))
             part_ctx.append(0)    # the shift is already in the codes
         rows = [(base.rows[None, :] + (np.arange(n_ctx, dtype=np.int64) * n)[:, None]).ravel()]
@@ -544,7 +600,8 @@ class Featurizer:
         for l in full.tolist():
             v = ls.get(l)
             if v is None:
-                cols = index.lookup_or_end(pack(T_LS, l, t.sym_atoms))
+                # look up each distinct atom of the space once, then spread to the entries
+                cols = index.lookup_or_end(pack(T_LS, l, t.uniq_atoms))[t.sym_local]
                 v = ls[l] = np.bincount(t.sym_row, weights=cache["w"][cols], minlength=n)
             vectors.append(v)
         base = np.add.reduce(vectors) if vectors else np.zeros(n)
@@ -589,24 +646,36 @@ class Featurizer:
         local = np.searchsorted(distinct, atoms)
         store = cache[kind]
         n = t.n
+        ctx_row = self._ctx_row(t)
+        uniq, local_ctx = self._ctx_uniq(t)
         stack = []
         for a in distinct.tolist():
             if kind == "ws":
                 v = store.get(a)
                 if v is None:
-                    cols = index.lookup_or_end(pack(T_WS, a, t.ctx_atoms))
-                    v = store[a] = np.bincount(self._ctx_row(t), weights=cache["w"][cols], minlength=n)
+                    cols = index.lookup_or_end(pack(T_WS, a, uniq))[local_ctx]
+                    v = store[a] = np.bincount(ctx_row, weights=cache["w"][cols], minlength=n)
                 stack.append(v)
                 continue
             parts = []
             for l in ctx or ():
                 v = store.get((l, a))
                 if v is None:
-                    cols = index.lookup_or_end(pack(T_CS, l, t.ctx_atoms, a))
-                    v = store[(l, a)] = np.bincount(self._ctx_row(t), weights=cache["w"][cols], minlength=n)
+                    cols = index.lookup_or_end(pack(T_CS, l, uniq, a))[local_ctx]
+                    v = store[(l, a)] = np.bincount(ctx_row, weights=cache["w"][cols], minlength=n)
                 parts.append(v)
             stack.append(np.add.reduce(parts) if parts else np.zeros(n))
         return np.stack(stack), local
+
+    @staticmethod
+    def _ctx_uniq(t: SpaceTables) -> tuple[np.ndarray, np.ndarray]:
+        """The distinct context atoms of the space and each entry's position among them."""
+        hit = t.child_cache.get(("ctx_uniq",))  # type: ignore[call-overload]
+        if hit is None:
+            uniq, local = np.unique(t.ctx_atoms, return_inverse=True)
+            hit = (uniq.astype(np.int64), local.astype(np.int64).ravel())
+            t.child_cache[("ctx_uniq",)] = hit  # type: ignore[index]
+        return hit
 
     @staticmethod
     def _ctx_row(t: SpaceTables) -> np.ndarray:
@@ -621,6 +690,22 @@ class Featurizer:
         if self.index is None:
             raise ModelError("the featurizer is not fitted; train a model first")
         return self.index
+
+
+def _cover_atoms(t: SpaceTables, vocab: AtomVocab, code_lists: Sequence[np.ndarray], totals: np.ndarray,
+                 prefix: str) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, ``<prefix>:all`` / ``<prefix>:part`` atoms) from coverage codes row * 64 + position:
+    all -- as many distinct positions of the row are covered as it has (``totals``)."""
+    code_lists = [c for c in code_lists if c.size]
+    if not code_lists:
+        return _EMPTY, _EMPTY
+    codes = sorted_unique(np.concatenate(code_lists))
+    covered = codes // _MAX_POSITIONS          # sorted, since codes are
+    starts = np.flatnonzero(np.concatenate(([True], covered[1:] != covered[:-1])))
+    covered_rows = covered[starts]
+    counts = np.diff(np.append(starts, covered.size))
+    full = counts >= totals[covered_rows]
+    return covered_rows, np.where(full, t.atom(vocab, f"{prefix}:all"), t.atom(vocab, f"{prefix}:part"))
 
 
 def rows_to_csr(rows: np.ndarray, cols: np.ndarray, n_rows: int, n_cols: int) -> sparse.csr_matrix:

@@ -42,14 +42,30 @@ def flat_values(sym: Symbol, world: World, prefix: str = "") -> Iterator[tuple[s
 
 
 def object_kind(world: World, object_id: str) -> str:
+    """capsule, robot, container or item. A container type counts as a container only in
+    a world where something is inside something: in a world without containment (h2sl's
+    tabletops and rooms) a box is one more object to walk to, and calling it a container
+    would only keep it from sharing the weights learned for the other objects."""
     o = world[object_id]
     if o.is_capsule:
         return "capsule"
     if o.id == world.robot or o.type == "robot":
         return "robot"
-    if o.type in CONTAINER_TYPES:
+    if o.type in CONTAINER_TYPES and _has_containment(world):
         return "container"
     return "item"
+
+
+def _has_containment(world: World) -> bool:
+    hit = _CONTAINMENT.get(id(world))
+    if hit is None or hit[0] is not world:
+        hit = _CONTAINMENT[id(world)] = (world, any(o.inside is not None for o in world.objects))
+        if len(_CONTAINMENT) > 4096:
+            _CONTAINMENT.pop(next(iter(_CONTAINMENT)))
+    return hit[1]
+
+
+_CONTAINMENT: dict[int, tuple[World, bool]] = {}
 
 
 def _atoms_with_flags(sym: Symbol, world: World, attributes: bool,
@@ -113,8 +129,10 @@ class SpaceTables:
     part_index: dict[str, set[int]]                            # content stem of a name -> objects
     type_index: dict[str, set[int]]                            # stem of an object type -> objects
     type_value_rows: dict[str, list[int]]                      # stem of a type value -> rows (object_type(T))
+    word_value_rows: dict[str, list[int]]                      # stem of another one-word value -> rows
     value_rows: dict[str, list[tuple[int, str, int, bool]]]    # value -> (row, role path, position, is object)
     n_object_values: np.ndarray  # object-valued argument positions of each row
+    n_values: np.ndarray         # argument positions (values, nested ones included) of each row
     relations: RelationTables
     sym_sig: np.ndarray | None = None   # each row's symbol-atom signature id (the featurizer's)
     child_cache: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
@@ -145,13 +163,16 @@ def build_tables(space: SymbolSpace, vocab: AtomVocab, groups: Mapping[str, bool
     per_object: list[list[tuple[int, str]]] = [[] for _ in world.objects]
     value_rows: dict[str, list[tuple[int, str, int, bool]]] = {}
     type_value_rows: dict[str, list[int]] = {}
+    word_value_rows: dict[str, list[int]] = {}
     n_object_values = np.zeros(n, dtype=np.int64)
+    n_values = np.zeros(n, dtype=np.int64)
     for r, sym in enumerate(space.symbols):
         values = list(flat_values(sym, world))
         atoms, flags = _atoms_with_flags(sym, world, attributes, values)
         atom_strings += atoms
         atom_is_ctx += flags
         atom_row += [r] * len(atoms)
+        n_values[r] = min(len(values), 64)
         for k, (path, value, is_obj) in enumerate(values):
             value_rows.setdefault(value, []).append((r, path, k, is_obj))
             if is_obj:
@@ -162,6 +183,12 @@ def build_tables(space: SymbolSpace, vocab: AtomVocab, groups: Mapping[str, bool
                     row_object[r] = oi
             elif path.endswith("type"):
                 type_value_rows.setdefault(" ".join(stems(value)), []).append(r)
+            else:
+                seq = stems(value)
+                if len(seq) == 1 and seq[0].isalpha():
+                    rows_of_word = word_value_rows.setdefault(seq[0], [])
+                    if not rows_of_word or rows_of_word[-1] != r:
+                        rows_of_word.append(r)
     # One vocabulary pass over every atom of the space (unknown atoms of a frozen vocabulary: -1).
     ids = np.fromiter((vocab.id(a) for a in atom_strings), dtype=np.int64, count=len(atom_strings))
     known = ids >= 0
@@ -198,4 +225,6 @@ def build_tables(space: SymbolSpace, vocab: AtomVocab, groups: Mapping[str, bool
         object_index=object_index, row_object=row_object, obj_indptr=obj_indptr,
         obj_entry_row=obj_entry_row, obj_entry_role=obj_entry_role, name_index=name_index,
         part_index=part_index, type_index=type_index, type_value_rows=type_value_rows,
-        value_rows=value_rows, n_object_values=n_object_values, relations=relation_tables(world))
+        word_value_rows=word_value_rows,
+        value_rows=value_rows, n_object_values=n_object_values,
+        n_values=n_values, relations=relation_tables(world))

@@ -46,7 +46,18 @@ GROUPS: dict[str, tuple[bool, str]] = {
     "geometry": (True, "the candidate's object stands in the child's spatial relation to its reference "
                        "object (positions), or is the nearest/farthest to it"),
     "containment": (True, "the candidate's object is inside / connected to the child's reference object"),
+    # off: neutral on h2sl's example_corpus (the sh:...|<attr> atoms and vcover already bind
+    # a child's values there); kept for corpora whose children carry several free values
+    "child_ties": (False, "the candidate takes two of one child grounding's values at once, in two of its "
+                          "arguments (tie:): region(back,o2) -> reference=o2 and relation=back"),
+    "value_cover": (True, "every argument value of the candidate (object or not) is a value of some "
+                          "child grounding (vcover:all), or only some are (vcover:part)"),
+    "value_words": (True, "one of the phrase's own words is one of the candidate's literal (non-object) "
+                          "values, stemmed (valword): 'the back' -> spatial_relation(back)"),
 }
+
+#: Groups added after feature-state version 1; a version-1 model was fitted without them.
+GROUPS_SINCE_V2 = ("child_ties", "value_cover", "value_words")
 
 #: Words too common to identify an object when they are only part of its name.
 FUNCTION_WORDS = frozenset({

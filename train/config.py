@@ -46,6 +46,8 @@ TRAIN_SCHEMA: dict[str, Any] = {
         "beam_width": 4,
         "max_contexts": 16,             # child-solution combinations scored per phrase
         "prune_margin": 5.0,            # drop kept solutions this many nats below the best (.inf: none)
+        # never predict an empty grounding set: always, never, or auto (always when no training phrase has one)
+        "nonempty": Choice("auto", ("auto", "always", "never")),
     },
     "evaluation": {
         "train_accuracy_limit": 2000,   # ground at most this many training examples for train accuracy

@@ -130,9 +130,12 @@ def train_grounder(cfg: Mapping[str, Any], corpus: Corpus | None = None,
         parser_s=parser_s, train_s=time.perf_counter() - t_start,
         optimizer_iterations=int(getattr(model, "n_iter_", 0)),
         converged=bool(getattr(model, "converged_", True)), corpus_hash=digest, parser=parser is not None)
+    nonempty = cfg["inference"].get("nonempty", "never")
+    if nonempty == "auto":
+        nonempty = "always" if all(p.groundings for e in examples for p in e.tree.postorder()) else "never"
     grounder = Grounder(featurizer, model, parser=parser, beam_width=cfg["inference"]["beam_width"],
                         max_contexts=cfg["inference"]["max_contexts"],
-                        prune_margin=cfg["inference"]["prune_margin"],
+                        prune_margin=cfg["inference"]["prune_margin"], nonempty=nonempty == "always",
                         space_builder=corpus.symbol_space if corpus is not None else "astrobee",
                         config=cfg, metadata={"corpus_hash": digest, "training": report.as_dict(),
                                               "example_ids_head": [e.id for e in examples[:20]]})

@@ -132,7 +132,7 @@ class Grounder:
 
     def __init__(self, featurizer: Featurizer, model: FactorModel, *, parser: Any = None,
                  beam_width: int = 4, max_contexts: int = 16, prune_margin: float = 5.0,
-                 space_builder: str = "astrobee",
+                 nonempty: bool = False, space_builder: str = "astrobee",
                  config: Mapping[str, Any] | None = None, metadata: Mapping[str, Any] | None = None,
                  space_cache_size: int = 32):
         if not featurizer.fitted:
@@ -150,6 +150,9 @@ class Grounder:
         self.beam_width = beam_width
         self.max_contexts = max_contexts
         self.prune_margin = float(prune_margin)
+        #: never predict an empty grounding set (``inference.nonempty``; auto: the training
+        #: corpus had none)
+        self.nonempty = bool(nonempty)
         #: score linear models from factored features (same numbers, no matrices); False
         #: forces the generic path through the feature matrix, as a neural model takes it.
         self.fast_linear = True
@@ -210,7 +213,8 @@ class Grounder:
                 logp = model.log_proba(featurizer.phrase_matrix(phrase, space, contexts, base))
             return logp.reshape(len(contexts), n, 2)
 
-        result = beam_search(tree, scorer, self.beam_width, self.max_contexts, self.prune_margin)
+        result = beam_search(tree, scorer, self.beam_width, self.max_contexts, self.prune_margin,
+                             nonempty=self.nonempty)
         symbols = space.symbols
         sets = {i: tuple(symbols[r] for r in sol.rows) for i, sol in enumerate(result.solutions)}
         annotated = tree.with_groundings(sets)
@@ -275,7 +279,7 @@ class Grounder:
                 "factor_kind": self.model.kind, "n_features": self.featurizer.n_features,
                 "space_builder": self.space_builder,
                 "inference": {"beam_width": self.beam_width, "max_contexts": self.max_contexts,
-                              "prune_margin": self.prune_margin},
+                              "prune_margin": self.prune_margin, "nonempty": self.nonempty},
                 "parser": self.parser is not None,
                 "config": self.config, "metadata": self.metadata, "features": meta,
                 "checksums": {f: _sha256(tmp / f) for f in _files(tmp)},
@@ -327,6 +331,7 @@ class Grounder:
             return cls(featurizer, model, parser=parser, beam_width=int(inference.get("beam_width", 4)),
                        max_contexts=int(inference.get("max_contexts", 16)),
                        prune_margin=float(inference.get("prune_margin", 5.0)),
+                       nonempty=bool(inference.get("nonempty", False)),
                        space_builder=doc.get("space_builder", "astrobee"),
                        config=doc.get("config"), metadata=doc.get("metadata"))
         except ModelError:

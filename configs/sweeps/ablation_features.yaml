@@ -20,6 +20,9 @@ variations:
   - {name: no-children, features.groups.children: false}
   - {name: no-geometry, features.groups.geometry: false}
   - {name: no-containment, features.groups.containment: false}
+  - {name: no-child_ties, features.groups.child_ties: false}
+  - {name: no-value_cover, features.groups.value_cover: false}
+  - {name: no-value_words, features.groups.value_words: false}
 evaluation: {method: cv, folds: 5}
 metrics: [root_accuracy, tree_accuracy, macro_f1, latency_p50_ms, latency_p95_ms, train_seconds]
 # The log-linear fit (L-BFGS on a convex objective) does not depend on the seed:

@@ -10,9 +10,13 @@ with the project's synthesiser as the state controller does
 (cold: no formula cache from the previous run). The repair search time is
 measured on the same station with the hatch into the target removed.
 
-Prints medians with the interquartile range and writes two CSV files into
-``bench/results/``: ``specwriting_<stamp>.csv`` (one row per size and
-encoding) and ``specwriting_<stamp>_raw.csv`` (every measurement).
+Prints markdown tables (medians with the interquartile range; then one-hot
+against binary side by side with their ratio; the machine and versions) and
+writes two CSV files into ``bench/results/`` (or ``$DCG_BENCH_OUT``, or
+``--out``): ``specwriting_<stamp>.csv`` (one row per size and encoding) and
+``specwriting_<stamp>_raw.csv`` (every measurement), plus
+``specwriting_latest.csv`` and the plot ``specwriting.png`` (``.quick`` in quick
+mode).
 
 Synthesis gets a time budget per (size, encoding) cell; once a single
 synthesis takes longer than ``--max-run-s`` the larger sizes of that encoding
@@ -34,6 +38,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from bench.common import machine_line, results_dir, save_plot  # noqa: E402
 from dcg.symbols import Symbol  # noqa: E402
 from pipeline.repair import ranked_repairs, reachable  # noqa: E402
 from pipeline.specwriter import BINARY, ONE_HOT, Goal, random_station, write_spec  # noqa: E402
@@ -70,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--max-run-s", type=float, default=60.0,
                     help="stop synthesising larger stations of an encoding after a run this long")
     ap.add_argument("--encodings", nargs="+", default=[ONE_HOT, BINARY], choices=[ONE_HOT, BINARY])
-    ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results")
+    ap.add_argument("--out", type=Path, default=None, help="output folder (default bench/results/ or $DCG_BENCH_OUT)")
     ap.add_argument("--quick", action="store_true", help="sizes 3 10 30, one seed, few repeats")
     args = ap.parse_args(argv)
     if args.quick:
@@ -158,7 +163,26 @@ def main(argv: list[str] | None = None) -> int:
             rows.append(row)
             print(_fmt(row), flush=True)
 
+    if args.out is None:
+        args.out = results_dir()
     args.out.mkdir(parents=True, exist_ok=True)
+    print()
+    print(comparison(rows))
+    print("\n" + machine_line())
+    suffix = ".quick" if args.quick else ""
+    series = []
+    for enc in args.encodings:
+        mine = [r for r in rows if r["encoding"] == enc]
+        series.append({"label": f"spec writing, {enc}", "x": [r["capsules"] for r in mine],
+                       "y": [r["spec_ms_median"] for r in mine], "lo": [r["spec_ms_p25"] for r in mine],
+                       "hi": [r["spec_ms_p75"] for r in mine]})
+        ok = [r for r in mine if r["synth_runs"]]
+        series.append({"label": f"synthesis, {enc}", "x": [r["capsules"] for r in ok],
+                       "y": [r["synth_ms_median"] for r in ok], "lo": [r["synth_ms_p25"] for r in ok],
+                       "hi": [r["synth_ms_p75"] for r in ok]})
+    save_plot(args.out / f"specwriting{suffix}.png", series, xlabel="capsules",
+              ylabel="ms (median, IQR)", title="Spec writing and GR(1) synthesis vs station size",
+              logx=True, logy=True)
     stamp = time.strftime("%Y%m%d-%H%M%S")
     summary = args.out / f"specwriting_{stamp}.csv"
     with summary.open("w", newline="") as fh:
@@ -170,28 +194,57 @@ def main(argv: list[str] | None = None) -> int:
         w.writeheader()
         w.writerows(raw)
     (args.out / "specwriting_latest.csv").write_text(summary.read_text())
-    print(f"\nwrote {summary} (and _raw.csv, specwriting_latest.csv)")
+    print(f"\nwrote {summary} (and _raw.csv, specwriting_latest.csv, specwriting{suffix}.png)")
     return 0
 
 
 _HEADER_PRINTED = False
 
 
+def _rng(lo, mid, hi, nd):
+    if mid != mid:  # nan
+        return "-"
+    return f"{mid:.{nd}f} [{lo:.{nd}f}-{hi:.{nd}f}]"
+
+
 def _fmt(row: dict) -> str:
+    """One markdown table row (the header before the first)."""
     global _HEADER_PRINTED
     head = ""
     if not _HEADER_PRINTED:
         _HEADER_PRINTED = True
-        head = (f"{'caps':>5} {'enc':>7} {'bits':>5} {'spec ms median [IQR]':>26} "
-                f"{'synthesis ms median [IQR]':>34} {'runs':>4} {'repair ms':>9}  status\n")
-    def rng(lo, mid, hi, nd):
-        if mid != mid:  # nan
-            return "-"
-        return f"{mid:.{nd}f} [{lo:.{nd}f}-{hi:.{nd}f}]"
-    return head + (f"{row['capsules']:>5} {row['encoding']:>7} {row['bits']:>5} "
-                   f"{rng(row['spec_ms_p25'], row['spec_ms_median'], row['spec_ms_p75'], 3):>26} "
-                   f"{rng(row['synth_ms_p25'], row['synth_ms_median'], row['synth_ms_p75'], 1):>34} "
-                   f"{row['synth_runs']:>4} {row['repair_search_ms_median']:>9.3f}  {row['status']}")
+        head = ("| capsules | encoding | bits | spec ms median [IQR] | synthesis ms median [IQR] | runs | "
+                "repair ms | status |\n|---:|---|---:|---:|---:|---:|---:|---|\n")
+    return head + (f"| {row['capsules']} | {row['encoding']} | {row['bits']} | "
+                   f"{_rng(row['spec_ms_p25'], row['spec_ms_median'], row['spec_ms_p75'], 3)} | "
+                   f"{_rng(row['synth_ms_p25'], row['synth_ms_median'], row['synth_ms_p75'], 1)} | "
+                   f"{row['synth_runs']} | {row['repair_search_ms_median']:.3f} | {row['status']} |")
+
+
+def comparison(rows: list[dict]) -> str:
+    """One-hot against binary per size: bits, spec writing and synthesis medians, and the ratios."""
+    by = {(r["capsules"], r["encoding"]): r for r in rows}
+    sizes = sorted({r["capsules"] for r in rows})
+    out = ["| capsules | bits one-hot / binary | spec ms one-hot / binary | ratio | "
+           "synthesis ms one-hot / binary | ratio |", "|---:|---:|---:|---:|---:|---:|"]
+
+    def ratio(a, b):
+        return f"{a / b:.2f}" if a == a and b == b and b > 0 else "-"
+
+    def ms(v, nd):
+        return f"{v:.{nd}f}" if v == v else "-"
+
+    for n in sizes:
+        o, b = by.get((n, ONE_HOT)), by.get((n, BINARY))
+        if o is None or b is None:
+            continue
+        out.append(f"| {n} | {o['bits']} / {b['bits']} | {ms(o['spec_ms_median'], 3)} / {ms(b['spec_ms_median'], 3)}"
+                   f" | {ratio(o['spec_ms_median'], b['spec_ms_median'])} | {ms(o['synth_ms_median'], 1)} / "
+                   f"{ms(b['synth_ms_median'], 1)} | {ratio(o['synth_ms_median'], b['synth_ms_median'])} |")
+    if len(out) == 2:
+        return ""
+    return ("One-hot against binary location encoding (ratio = one-hot / binary, medians):\n\n"
+            + "\n".join(out))
 
 
 if __name__ == "__main__":

@@ -194,6 +194,7 @@ def run_scenario(spec: ScenarioSpec, grounder: Any, cfg: Mapping[str, Any], run_
         vals = [t.timings[key] for t in turns if key in t.timings]
         if vals:
             timings[key] = round(sum(vals), 4)
+    timings["startup_ms"] = session.startup_ms
     result = ScenarioResult(
         name=spec.name, world=spec.world.name, turns=turns,
         realizable=last.realizable if last is not None else None,

@@ -92,11 +92,14 @@ class Session:
 
     def __init__(self, grounder: Any, world: World, *, run_dir: str | Path | None = None,
                  simulation: SimulationOptions | None = None, encoding: str = "onehot",
-                 save_missions: bool = True):
+                 save_missions: bool = True, warm_up: bool = True):
         self.grounder = grounder
         self.run_dir = Path(run_dir) if run_dir is not None else None
         self.simulation = simulation or SimulationOptions()
         self.controller = StateController(world, run_dir=self.run_dir, encoding=encoding)
+        # Load the BDD library once at start-up, as a robot would at boot, so the first command's
+        # timings are the synthesis itself; the cost is kept in startup_ms, not hidden.
+        self.startup_ms = round(self.controller.warm_up() * 1000.0, 3) if warm_up else 0.0
         self.save_missions = save_missions and self.run_dir is not None
         self.turns: list[Turn] = []
         self._pose: tuple[tuple[float, ...], tuple[float, ...]] | None = None   # after the last mission

@@ -17,7 +17,7 @@ Usage::
     .venv/bin/python bench/bench_synthesis.py                # + AMBA 3..5
     .venv/bin/python bench/bench_synthesis.py --specs amba_3 amba_4 --repeats 3
 
-Writes a markdown table to stdout and CSV to ``bench/results/``.
+Writes a markdown table to stdout and CSV to ``bench/results/`` (or ``$DCG_BENCH_OUT``).
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 REFERENCE = Path(os.environ.get("DCG_GR1_REFERENCE", ROOT.parent / "shared" / "reference" / "gr1"))
 FIXTURES = ROOT / "tests" / "fixtures" / "gr1"
-RESULTS = Path(__file__).resolve().parent / "results"
+RESULTS = Path(os.environ.get("DCG_BENCH_OUT") or Path(__file__).resolve().parent / "results")
 
 QUICK = ["baby_network.slugsin", "fastslow_ICRA.slugsin", "multi_robot_scenario.compiled.slugsin",
          "networks.slugsin", "water_reservoir.compiled.slugsin", "robot_3capsules.slugsin",
@@ -178,7 +178,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--specs", nargs="*", help="spec names (substrings of the default list or file names)")
     ap.add_argument("--repeats", type=int, default=None, help="runs per spec (default 5 quick, 3 full)")
     ap.add_argument("--no-omega", action="store_true", help="skip omega")
-    ap.add_argument("--omega-timeout", type=float, default=300.0, help="seconds per omega spec")
+    ap.add_argument("--omega-timeout", type=float, default=300.0,
+                    help="seconds per omega spec (omega runs once on specs slugs needs > 5 s for)")
     ap.add_argument("--timeout", type=float, default=3600.0, help="seconds per spec for ours")
     ap.add_argument("--cooperative", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--worker", help=argparse.SUPPRESS)
@@ -192,7 +193,7 @@ def main(argv: list[str] | None = None) -> int:
     names = QUICK if args.quick else FULL
     if args.specs:
         names = [n for n in FULL if any(s in n for s in args.specs)] or list(args.specs)
-    repeats = args.repeats or (5 if args.quick else 3)
+    repeats = args.repeats or 3
     slugs = slugs_reference()
     try:
         import omega  # noqa: F401
@@ -203,8 +204,10 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for name in names:
         ours = run_worker(name, "ours", repeats, args.timeout)
-        om = run_worker(name, "omega", repeats, args.omega_timeout) if have_omega else {"error": "skipped"}
         s_time, s_mem = slugs.get(name, (None, None))
+        # omega is much slower on the large specs: one run there
+        om_repeats = 1 if (s_time or 0) > 5 else repeats
+        om = run_worker(name, "omega", om_repeats, args.omega_timeout) if have_omega else {"error": "skipped"}
         med = statistics.median(ours["realizability_cpu"]) if "realizability_cpu" in ours else None
         row = {
             "spec": name,

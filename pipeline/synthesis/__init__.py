@@ -25,12 +25,14 @@ from .controller import Controller
 from .errors import SpecError, SynthesisError
 from .spec import GR1Spec, IntegerVariable, check_spec, load_spec, parse_slugsin, write_slugsin, \
     write_structuredslugs
+from .counterstrategy import CounterStrategy, EnvironmentWinningSet
+from .strategy import SymbolicStrategy
 from .structured import parse_structuredslugs
 
 __all__ = [
-    "Controller", "GR1Spec", "IntegerVariable", "SpecError", "SynthesisError", "SynthesisResult",
-    "load_spec", "parse_slugsin", "parse_structuredslugs", "synthesize", "write_slugsin",
-    "write_structuredslugs",
+    "Controller", "CounterStrategy", "EnvironmentWinningSet", "GR1Spec", "IntegerVariable",
+    "SpecError", "SymbolicStrategy", "SynthesisError", "SynthesisResult", "check_spec", "load_spec",
+    "parse_slugsin", "parse_structuredslugs", "synthesize", "write_slugsin", "write_structuredslugs",
 ]
 
 
@@ -75,10 +77,8 @@ def synthesize(spec: GR1Spec, *, robotics_init: bool = False, cooperative: bool 
     ``cooperative`` slugs' ``--cooperativeGR1Strategy``; ``backend`` is
     ``"cudd"`` or ``"autoref"`` (default: :func:`.bdd.resolve_backend`).
     """
-    from .counterstrategy import CounterStrategy, EnvironmentWinningSet
     from .fixpoint import initially_winning, solve_cooperative, solve_counter, solve_gr1
     from .game import build_game
-    from .strategy import SymbolicStrategy
 
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -97,7 +97,7 @@ def synthesize(spec: GR1Spec, *, robotics_init: bool = False, cooperative: bool 
     if realizable:
         ctl = SymbolicStrategy(game, solution, robotics_init=robotics_init)
         result.controller = ctl
-        result.sizes["strategy_nodes"] = sum(len(s) for s in ctl.strategies)
+        result.sizes["strategy_entries"] = sum(len(e) for e in ctl.entries)
         if explicit_strategy:
             result.explicit = ctl.explicit()
             result.sizes["explicit_nodes"] = len(result.explicit["nodes"])

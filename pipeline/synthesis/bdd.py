@@ -152,6 +152,11 @@ def get_manager(variables: tuple[str, ...], backend: str | None = None, *, fresh
         # Keep every bit next to its primed copy during reordering (CUDD group sifting):
         # halves the sifting work and keeps the interleaved order that renaming likes.
         bdd.group({v: 2 for v in variables[::2]})
+    if name == "cudd" and len(variables) > _SMALL_VARS:
+        # Sifting may grow the BDDs by at most 10% while moving a variable (CUDD's
+        # default is 20%); slugs' manager takes this "reorderingMaxBlowup" parameter
+        # too. Halves the reordering time on AMBA 4/5 and lowers the peak node count.
+        bdd.configure(max_growth=1.1)
     bdd.configure(reordering=reordering)
     mgr = Manager(name, bdd, variables)
     if not fresh:

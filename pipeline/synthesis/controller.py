@@ -14,6 +14,12 @@ class Controller(Protocol):
     strategy (it keeps the current position and the goal counter). Both raise
     :class:`pipeline.synthesis.errors.SynthesisError` for inputs that violate
     the environment assumptions (``ENV_INIT`` / ``ENV_TRANS``).
+
+    ``goal_index`` is the goal counter: the index of the ``SYS_LIVENESS``
+    formula the controller works towards. With cooperative synthesis the
+    counter also runs over the environment's liveness assumptions, at indices
+    ``len(SYS_LIVENESS) ...`` (the controller then offers the environment a way
+    to satisfy them), as in slugs' explicit strategies ("rank").
     """
 
     inputs: tuple[str, ...]

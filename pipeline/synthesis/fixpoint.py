@@ -120,6 +120,8 @@ def solve_gr1(game: Game, *, recycle: bool = True, split_cases: bool = False) ->
                         x = previous[(j, min(k, previous_rounds[j] - 1), i)]
                     while True:
                         counts["X"] += 1
+                        # X := cox(live \/ (X' /\ ~A_i)), i.e. \A x'. (~rho_e \/ cases) with
+                        # cases = \E y'. rho_s /\ (live \/ (X' /\ ~A_i)) (kept for the strategy)
                         x_primed = game.prime(x)
                         if split:
                             cases = live_cases | mgr.and_exists(sys_not_a[i], x_primed, yp)

@@ -79,13 +79,8 @@ class Game:
     def cox(self, targets):
         """``\\A x'. \\E y'. (rho_e -> rho_s /\\ targets)``: positions from which the
         system can force a transition in ``rho_s /\\ targets`` (or ``rho_e`` fails)."""
-        return self.cox_and_cases(targets)[0]
-
-    def cox_and_cases(self, targets):
-        """``cox(targets)`` and the cases ``\\E y'. rho_s /\\ targets`` (over ``x y x'``)
-        in which the system has such a move."""
         w = self.mgr.and_exists(self.sys_trans, targets, self.yp)
-        return self.mgr.or_forall(self.not_env_trans, w, self.xp), w
+        return self.mgr.or_forall(self.not_env_trans, w, self.xp)
 
     def cox_of_system_moves(self, moves):
         """``\\A x'. (rho_e -> \\E y'. moves)`` for ``moves`` that already include ``rho_s``."""

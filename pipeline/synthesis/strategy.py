@@ -13,6 +13,12 @@ A run keeps a goal counter ``j``. After a transition ``t`` the counter jumps
 forward past every goal that ``t`` satisfies ("stuttering avoidance")::
 
     while G_j(t): j := (j + 1) mod n      (at most one full round)
+
+:class:`SymbolicStrategy` does not build ``S_j``: it keeps the entries
+``(\\E y'. T_k, T_k)`` of each goal and, in a step from position ``(x, y)`` on
+next input ``x'``, takes the first entry whose cases contain ``(x, y, x')`` --
+the same choice, with no BDD operation at extraction time
+(:func:`positional_strategies` builds ``S_j`` when a single BDD is wanted).
 """
 
 from __future__ import annotations
@@ -92,7 +98,13 @@ class SymbolicStrategy:
         self.goals = solution.goals
         self.winning = solution.winning
         self.robotics_init = robotics_init
-        self.strategies = positional_strategies(game, solution)
+        #: Per goal, the strategy entries ``(cases, targets)`` in slugs' order; the moves
+        #: of an entry are ``rho_s /\\ targets``.
+        self.entries: list[list[tuple]] = [[] for _ in solution.goals]
+        for entry in solution.entries:
+            self.entries[entry.goal].append((entry.moves_available(game), entry.targets))
+        self._solution = solution
+        self._relations: list | None = None
         self.initial = winning_initial_positions(game, solution.winning, robotics_init)
         self._state: dict[str, bool] | None = None
         self._goal = 0
@@ -145,7 +157,7 @@ class SymbolicStrategy:
         if mgr.restrict(self.game.env_trans, here) == mgr.false:
             raise SynthesisError(f"inputs {format_values(inputs)} violate the environment safety "
                                  f"assumption [ENV_TRANS] from {format_values(self._state)}")
-        u = mgr.restrict(self.strategies[self._goal], here) & mgr.restrict(self.game.sys_trans, here)
+        u = self._outputs_allowed(self._goal, here)
         if u == mgr.false:
             raise SynthesisError(f"the strategy has no move from {format_values(self._state)} on inputs "
                                  f"{format_values(inputs)} (position not winning?)")
@@ -157,6 +169,36 @@ class SymbolicStrategy:
         return outputs
 
     # -- helpers ------------------------------------------------------------
+    def _outputs_allowed(self, goal: int, here: dict[str, bool]):
+        """Next outputs (BDD over ``y'``) of the first entry of ``goal`` covering ``here``
+        (a full assignment of ``x y x'``)."""
+        mgr = self.mgr
+        for cases, targets in self.entries[goal]:
+            if mgr.restrict(cases, here) != mgr.false:
+                return mgr.restrict(targets, here) & mgr.restrict(self.game.sys_trans, here)
+        return mgr.false
+
+    def moves_from(self, goal: int, state: Mapping[str, bool]):
+        """The strategy's transitions from ``state`` (BDD over ``x' y'``), for every next input."""
+        mgr = self.mgr
+        here = {v: bool(state[v]) for v in self.inputs + self.outputs}
+        covered = mgr.false
+        moves = mgr.false
+        for cases, targets in self.entries[goal]:
+            new = mgr.restrict(cases, here) & ~covered
+            if new == mgr.false:
+                continue
+            moves = moves | (new & mgr.restrict(targets, here))
+            covered = covered | new
+        return moves & mgr.restrict(self.game.sys_trans, here)
+
+    @property
+    def strategies(self) -> list:
+        """``S_j`` per goal as single BDDs (built on first use; the relation is ``rho_s /\\ S_j``)."""
+        if self._relations is None:
+            self._relations = positional_strategies(self.game, self._solution)
+        return self._relations
+
     def restore(self, state: Mapping[str, bool], goal: int) -> None:
         """Continue from ``state`` (all inputs and outputs) with goal counter ``goal``."""
         missing = [v for v in self.inputs + self.outputs if v not in state]
@@ -169,10 +211,9 @@ class SymbolicStrategy:
 
     def moves(self, state: Mapping[str, bool], goal: int, inputs: Mapping[str, bool]):
         """The BDD (over ``y'``) of the outputs the strategy allows here."""
-        assignment = dict(state)
+        assignment = {v: bool(state[v]) for v in self.inputs + self.outputs}
         assignment.update({v + "'": bool(b) for v, b in inputs.items()})
-        return self.mgr.restrict(self.strategies[goal], assignment) & \
-            self.mgr.restrict(self.game.sys_trans, assignment)
+        return self._outputs_allowed(goal, assignment)
 
     def explicit(self) -> dict:
         """The explicit-state strategy in slugs' JSON format (:func:`explicit_strategy`)."""
@@ -183,52 +224,153 @@ def format_values(values: Mapping[str, bool]) -> str:
     return "{" + ", ".join(f"{k}={int(bool(v))}" for k, v in values.items()) + "}"
 
 
-def explicit_strategy(strategy: SymbolicStrategy) -> dict:
+class _StaticCopy:
+    """The strategy's BDDs copied into a manager with the declaration order and no reordering.
+
+    There, levels follow ``x1 x1' x2 x2' ... y1 y1' ...``, so slugs'
+    ``determinize`` (FALSE first, in declaration order) is a walk down the BDD,
+    and so is enumerating next inputs in the order slugs visits them.
+    """
+
+    def __init__(self, strategy: "SymbolicStrategy"):
+        from dd._copy import copy_bdd
+
+        from .bdd import get_manager
+        game = strategy.game
+        self.mgr = get_manager(game.mgr.variables, game.mgr.backend, fresh=True, reordering=False,
+                               group_pairs=False)
+        cache: dict = {}
+        cp = lambda u: copy_bdd(u, self.mgr.bdd, cache)  # noqa: E731
+        self.env_trans = cp(game.env_trans)
+        self.sys_trans = cp(game.sys_trans)
+        self.goals = [cp(g) for g in strategy.goals]
+        self.entries = [[(cp(c), cp(t)) for c, t in entries] for entries in strategy.entries]
+        self.initial = cp(strategy.initial)
+        self.xp = game.xp
+        self.yp = game.yp
+
+    def moves_from(self, goal: int, here: dict[str, bool]):
+        """As :meth:`SymbolicStrategy.moves_from`, intersected with ``rho_e``."""
+        mgr = self.mgr
+        false = mgr.false
+        covered = false
+        moves = false
+        for cases, targets in self.entries[goal]:
+            new = mgr.restrict(cases, here) & ~covered
+            if new == false:
+                continue
+            moves = moves | (new & mgr.restrict(targets, here))
+            covered = covered | new
+        return moves & mgr.restrict(self.sys_trans, here) & mgr.restrict(self.env_trans, here)
+
+    def successors(self, moves) -> list[tuple[tuple[bool, ...], tuple[bool, ...]]]:
+        """``(x', y')`` per next input ``x'`` with a move, ``x'`` in lexicographic order
+        (FALSE first), ``y'`` the least allowed outputs -- slugs' repeated ``determinize``."""
+        false, true = self.mgr.false, self.mgr.true
+        xp, yp = self.xp, self.yp
+        level_of = self.mgr.bdd.level_of_var
+        levels_x = [level_of(v) for v in xp]
+        out: list = []
+
+        def cofactors(u):
+            lo, hi = u.low, u.high
+            return (~lo, ~hi) if u.negated else (lo, hi)
+
+        def least_outputs(u) -> tuple[bool, ...]:
+            values = dict.fromkeys(yp, False)
+            while u != true:
+                lo, hi = cofactors(u)
+                if lo != false:
+                    u = lo
+                else:
+                    values[u.var] = True
+                    u = hi
+            return tuple(values[v] for v in yp)
+
+        # depth-first over the next inputs, in their level order, low branch first
+        stack = [(moves, 0, ())]
+        while stack:
+            u, k, prefix = stack.pop()
+            if u == false:
+                continue
+            if k == len(xp):
+                out.append((prefix, least_outputs(u)))
+                continue
+            if u != true and u.level == levels_x[k]:
+                lo, hi = cofactors(u)
+            else:
+                lo = hi = u
+            stack.append((hi, k + 1, prefix + (True,)))
+            stack.append((lo, k + 1, prefix + (False,)))
+        return out
+
+    def satisfied(self, u, values: dict[str, bool]) -> bool:
+        """``u`` under a total assignment (a walk down the BDD)."""
+        true, false = self.mgr.true, self.mgr.false
+        while u != true and u != false:
+            lo, hi = u.low, u.high
+            if u.negated:
+                lo, hi = ~lo, ~hi
+            u = hi if values[u.var] else lo
+        return u == true
+
+
+def explicit_strategy(strategy: SymbolicStrategy, max_nodes: int | None = None) -> dict:
     """Enumerate the strategy as slugs' ``--explicitStrategy --jsonOutput`` does.
 
     Nodes are (position, goal) pairs; the initial nodes are all positions of
     ``W /\\ theta_s /\\ theta_e`` with goal 0, numbered first; each node has one
-    successor per next input allowed by ``rho_e`` (outputs chosen by
-    :func:`determinize`, preferring FALSE), nodes numbered in BFS order.
+    successor per next input allowed by ``rho_e`` (in lexicographic order, outputs
+    chosen by :func:`determinize`, preferring FALSE), nodes numbered in BFS order.
     """
     game = strategy.game
-    mgr = game.mgr
+    static = _StaticCopy(strategy)
+    mgr = static.mgr
     pre = game.x + game.y
-    post = game.xp + game.yp
     lookup: dict[tuple[tuple[bool, ...], int], int] = {}
     states: list[tuple[bool, ...]] = []
     goals_of: list[int] = []
-    todo: list[int] = []
-    for values in enumerate_assignments(mgr, strategy.initial, pre):
+    for values in enumerate_assignments(mgr, static.initial, pre):
         key = (tuple(values[v] for v in pre), 0)
         lookup[key] = len(states)
         states.append(key[0])
         goals_of.append(0)
-        todo.append(len(states) - 1)
+    n_goals = len(static.goals)
     nodes: dict[str, dict] = {}
-    head = 0
-    while head < len(todo):
-        num = todo[head]
-        head += 1
+    # successors depend on the moves and the goals restricted to the position only
+    memo: dict[tuple, list[tuple[tuple[bool, ...], int]]] = {}
+    num = 0
+    while num < len(states):
+        if max_nodes is not None and num >= max_nodes:
+            raise SynthesisError(f"explicit strategy exceeds {max_nodes} nodes")
         state = states[num]
         goal = goals_of[num]
         here = dict(zip(pre, state))
-        remaining = mgr.restrict(strategy.strategies[goal], here) & mgr.restrict(game.env_trans, here) \
-            & mgr.restrict(game.sys_trans, here)
+        moves = static.moves_from(goal, here)
+        goals_here = tuple(mgr.restrict(g, here) for g in static.goals)
+        key = (moves, goal, goals_here)
+        succ = memo.get(key)
+        if succ is None:
+            succ = []
+            post_names = [v + "'" for v in pre]
+            for x_next, y_next in static.successors(moves):
+                values = dict(zip(post_names, x_next + y_next))
+                nxt = goal
+                first = True
+                while (nxt != goal or first) and static.satisfied(goals_here[nxt], values):
+                    nxt = (nxt + 1) % n_goals
+                    first = False
+                succ.append((x_next + y_next, nxt))
+            memo[key] = succ
         trans: list[int] = []
-        while remaining != mgr.false:
-            choice = determinize(mgr, remaining, post)
-            nxt_goal = next_goal(mgr, strategy.goals, goal, {**here, **choice})
-            captured = {v: choice[v] for v in game.xp}
-            remaining = remaining & ~mgr.bdd.cube(captured)
-            key = (tuple(choice[v + "'"] for v in pre), nxt_goal)
-            target = lookup.get(key)
+        for target_state, nxt in succ:
+            k = (target_state, nxt)
+            target = lookup.get(k)
             if target is None:
-                target = lookup[key] = len(states)
-                states.append(key[0])
-                goals_of.append(nxt_goal)
-                todo.append(target)
+                target = lookup[k] = len(states)
+                states.append(target_state)
+                goals_of.append(nxt)
             trans.append(target)
         nodes[str(num)] = {"rank": goal, "state": [int(b) for b in state], "trans": trans}
-    return {"version": 0, "slugs": "0.0.1", "variables": list(pre),
-            "nodes": {str(i): nodes[str(i)] for i in range(len(states))}}
+        num += 1
+    return {"version": 0, "slugs": "0.0.1", "variables": list(pre), "nodes": nodes}

@@ -361,7 +361,7 @@ def check_strategy_graph(spec: GR1Spec, states: list[dict[str, bool]], succ: Map
             assert not fair, f"a fair cycle through nodes {sorted(members)[:10]} never satisfies goal {g!r}"
 
 
-def explore_controller(ctl, spec: GR1Spec, max_nodes: int = 20000):
+def explore_controller(ctl, spec: GR1Spec, max_nodes: int = 200_000):
     """Enumerate the graph a symbolic controller induces: nodes (position, goal)."""
     names = spec.inputs + spec.outputs
     states: list[dict[str, bool]] = []
@@ -406,3 +406,38 @@ def explore_controller(ctl, spec: GR1Spec, max_nodes: int = 20000):
             if t not in done:
                 todo.append(t)
     return states, succ, initial
+
+
+def slugs_explicit_reference(strategy) -> dict:
+    """slugs' explicit-strategy loop, literally (determinize = restrict one variable at a time,
+    remove the captured input, repeat); slow, for comparing with the fast extraction."""
+    from pipeline.synthesis.strategy import determinize, enumerate_assignments, next_goal
+    game = strategy.game
+    mgr = game.mgr
+    pre = game.x + game.y
+    post = game.xp + game.yp
+    lookup, states, goals_of = {}, [], []
+    for values in enumerate_assignments(mgr, strategy.initial, pre):
+        lookup[(tuple(values[v] for v in pre), 0)] = len(states)
+        states.append(tuple(values[v] for v in pre))
+        goals_of.append(0)
+    nodes = {}
+    num = 0
+    while num < len(states):
+        here = dict(zip(pre, states[num]))
+        goal = goals_of[num]
+        remaining = strategy.moves_from(goal, here) & mgr.restrict(game.env_trans, here)
+        trans = []
+        while remaining != mgr.false:
+            choice = determinize(mgr, remaining, post)
+            nxt = next_goal(mgr, strategy.goals, goal, {**here, **choice})
+            remaining = remaining & ~mgr.bdd.cube({v: choice[v] for v in game.xp})
+            key = (tuple(choice[v + "'"] for v in pre), nxt)
+            if key not in lookup:
+                lookup[key] = len(states)
+                states.append(key[0])
+                goals_of.append(nxt)
+            trans.append(lookup[key])
+        nodes[str(num)] = {"rank": goal, "state": [int(b) for b in states[num]], "trans": trans}
+        num += 1
+    return {"version": 0, "slugs": "0.0.1", "variables": list(pre), "nodes": nodes}

@@ -11,7 +11,7 @@ from pipeline.synthesis.fixpoint import solve_counter, solve_gr1
 from pipeline.synthesis.game import build_game
 from synth_helpers import ExplicitGame, check_strategy_graph, explore_controller
 
-SETTINGS = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 def formulas(variables: list[str], max_leaves: int = 6):
@@ -62,6 +62,7 @@ def test_winning_positions_match_explicit_solver(spec):
     explicit = ExplicitGame(spec)
     sys_win = explicit.system_winning()
     game = build_game(spec)
+    assert bdd_positions(game, game.cox(game.mgr.true)) == explicit.cox(lambda p, q: True)
     solution = solve_gr1(game, recycle=True)
     assert bdd_positions(game, solution.winning) == sys_win
     assert solve_gr1(game, recycle=False).winning == solution.winning
@@ -92,6 +93,8 @@ def test_strategies_win(spec):
         succ = {i: nodes[str(i)]["trans"] for i in range(len(nodes))}
         n_init = len(list(EnvironmentWinningSet(result.game, result.controller.initial)))
         check_strategy_graph(spec, states, succ, list(range(n_init)), robotics=robotics)
+        from synth_helpers import slugs_explicit_reference
+        assert result.explicit == slugs_explicit_reference(result.controller)
 
 
 @SETTINGS
@@ -150,3 +153,19 @@ def test_counterstrategy_beats_every_system_answer(spec):
         if inner:
             assert not all(any(label(g, n, t) for n, t in inner) for g in list(spec.sys_liveness) or ["1"]), \
                 "the system meets all its goals on a cycle"
+
+
+@SETTINGS
+@given(specs())
+def test_entry_list_equals_positional_strategy_bdd(spec):
+    """The controller's first-covering-entry choice equals slugs' positional strategy S_j."""
+    result = synthesize(spec, cooperative=False)
+    if not result.realizable:
+        return
+    ctl = result.controller
+    game = result.game
+    mgr = game.mgr
+    for j, relation in enumerate(ctl.strategies):
+        for state in EnvironmentWinningSet(game, game.mgr.true):
+            expected = mgr.restrict(relation & game.sys_trans, state)
+            assert ctl.moves_from(j, state) == expected

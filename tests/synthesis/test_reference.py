@@ -76,8 +76,10 @@ _SLOW_STRATEGY_CHECKS = {"multi_robot_scenario.compiled.slugsin", "error_resilie
 def _small_realizable():
     for row in ROWS:
         for column, kwargs in SEMANTICS.items():
-            if row[column] == "realizable" and row["spec"] not in ("amba_2.slugsin", "fastslow_ICRA.slugsin"):
-                marks = [pytest.mark.slow] if row["spec"] in _SLOW_STRATEGY_CHECKS and column != "default" else []
+            if row[column] == "realizable" and row["spec"] != "fastslow_ICRA.slugsin":
+                slow = row["spec"] == "amba_2.slugsin" or (row["spec"] in _SLOW_STRATEGY_CHECKS
+                                                         and column != "default")
+                marks = [pytest.mark.slow] if slow else []
                 yield pytest.param(row["spec"], kwargs, id=f"{row['spec']}-{column}", marks=marks)
 
 
@@ -92,7 +94,7 @@ def _json_graph(explicit):
 @pytest.mark.parametrize("name,kwargs", list(_small_realizable()))
 def test_explicit_strategy_wins(name, kwargs):
     spec = load_spec(FIXTURES / name)
-    if len(spec.inputs) + len(spec.outputs) > 16:
+    if len(spec.inputs) + len(spec.outputs) > 22:
         pytest.skip("too many bits for the explicit check")
     result = synthesize(spec, explicit_strategy=True, **kwargs)
     explicit = result.explicit
@@ -107,12 +109,15 @@ def test_explicit_strategy_wins(name, kwargs):
             break
     assert initial, "no initial nodes"
     check_strategy_graph(spec, states, succ, initial, robotics=kwargs.get("robotics_init", False))
+    if len(explicit["nodes"]) <= 1000:
+        from synth_helpers import slugs_explicit_reference
+        assert explicit == slugs_explicit_reference(result.controller)
 
 
 @pytest.mark.parametrize("name,kwargs", list(_small_realizable()))
 def test_symbolic_controller_wins(name, kwargs):
     spec = load_spec(FIXTURES / name)
-    if len(spec.inputs) + len(spec.outputs) > 16:
+    if len(spec.inputs) + len(spec.outputs) > 22:
         pytest.skip("too many bits for the explicit check")
     ctl = synthesize(spec, **kwargs).controller
     states, succ, initial = explore_controller(ctl, spec)

@@ -60,17 +60,26 @@ def defaults(schema: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _read_yaml(path: Path) -> dict[str, Any]:
+def read_yaml(path: str | Path, error: type[Exception] = ConfigError, what: str = "config") -> Any:
+    """Parse a YAML file; a missing file or bad YAML raises ``error`` naming the file and line."""
+    path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise ConfigError(f"{path}: config file not found") from None
+        raise error(f"{path}: {what} file not found") from None
+    except OSError as e:
+        raise error(f"{path}: cannot read {what} file: {e.strerror}") from None
     try:
-        data = yaml.safe_load(text)
+        return yaml.safe_load(text)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f":{mark.line + 1}" if mark is not None else ""
-        raise ConfigError(f"{path}{where}: not valid YAML: {getattr(e, 'problem', e)}") from None
+        raise error(f"{path}{where}: not valid YAML: {getattr(e, 'problem', e)}") from None
+
+
+def read_config_file(path: Path) -> dict[str, Any]:
+    """A config file's own mapping (its ``base:`` not resolved)."""
+    data = read_yaml(path)
     if data is None:
         return {}
     if not isinstance(data, dict):
@@ -83,7 +92,7 @@ def _resolve_bases(path: Path, seen: tuple[Path, ...] = ()) -> dict[str, Any]:
     if path in seen:
         chain = " -> ".join(str(p) for p in seen + (path,))
         raise ConfigError(f"{path}: 'base' inheritance cycle: {chain}")
-    data = _read_yaml(path)
+    data = read_config_file(path)
     base = data.pop("base", None)
     if base is None:
         return data

@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Iterator, Mapping
 
-import yaml
 
+from .config import read_yaml
 from .errors import CorpusError, DCGError, Problem
 from .space import SymbolSpace, build_symbol_space
 from .text import tokenize
@@ -125,10 +125,7 @@ def _read_manifest(root: Path) -> dict[str, Any]:
     path = root / "corpus.yaml"
     if not path.is_file():
         return {}
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
-    except yaml.YAMLError as e:
-        raise DCGError(f"{path}: not valid YAML: {e}") from None
+    data = read_yaml(path, DCGError, "corpus manifest") or {}
     allowed = {"symbol_space", "phrase_labels", "pos_tags", "description"}
     if not isinstance(data, dict) or set(data) - allowed:
         bad = sorted(set(data) - allowed) if isinstance(data, dict) else ["<root>"]

@@ -28,6 +28,7 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 import yaml
 
+from .config import read_yaml
 from .errors import WorldError
 
 CAPSULE = "capsule"
@@ -373,18 +374,7 @@ def validate_world(world: World, raw_connections: Iterable[tuple[str, str]] | No
 def load_world(path: str | os.PathLike) -> World:
     """Read and validate a world YAML file."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise WorldError(f"{path}: world file not found") from None
-    except OSError as e:
-        raise WorldError(f"{path}: cannot read world file: {e.strerror}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        where = f":{mark.line + 1}" if mark is not None else ""
-        raise WorldError(f"{path}{where}: not valid YAML: {getattr(e, 'problem', e)}") from None
+    data = read_yaml(path, WorldError, "world")
     return world_from_dict(data, source=str(path))
 
 

@@ -33,17 +33,22 @@ def register(sub: argparse._SubParsersAction) -> None:
 ACTION_MODULES = ("corpus_synth", "corpus_annotate", "corpus_h2sl")
 
 
-def run_validate(args: argparse.Namespace) -> int:
+def report_validation(path) -> int:
+    """Validate a corpus, print every problem (file:line) to stderr; 0 if valid, else 1."""
     from dcg.corpus import validate_corpus
 
-    corpus, problems = validate_corpus(args.path)
+    corpus, problems = validate_corpus(path)
     for p in problems:
         print(p, file=sys.stderr)
     if problems:
-        print(f"{args.path}: {len(problems)} problem(s); {len(corpus)} valid example(s)", file=sys.stderr)
+        print(f"{path}: {len(problems)} problem(s); {len(corpus)} valid example(s)", file=sys.stderr)
         return 1
-    print(f"{args.path}: {len(corpus)} examples OK ({', '.join(corpus.splits)})")
+    print(f"{path}: {len(corpus)} examples OK ({', '.join(corpus.splits)})")
     return 0
+
+
+def run_validate(args: argparse.Namespace) -> int:
+    return report_validation(args.path)
 
 
 def stats_table(corpus) -> dict:

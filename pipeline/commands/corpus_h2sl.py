@@ -27,23 +27,14 @@ def register_actions(csub: argparse._SubParsersAction) -> None:
 
 
 def run_import(args: argparse.Namespace) -> int:
-    import sys
-
-    from dcg.corpus import validate_corpus
+    from pipeline.commands.corpus import report_validation
     from pipeline.h2sl import import_h2sl
 
     report = import_h2sl(args.src, args.out, split=args.split, force=args.force)
     print(report.summary())
     if args.no_validate:
         return 0
-    corpus, problems = validate_corpus(args.out)
-    for p in problems:
-        print(p, file=sys.stderr)
-    if problems:
-        print(f"{args.out}: {len(problems)} problem(s) after import", file=sys.stderr)
-        return 1
-    print(f"{args.out}: {len(corpus)} examples OK")
-    return 0
+    return report_validation(args.out)
 
 
 def run_export(args: argparse.Namespace) -> int:

@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
-from dcg.config import Choice, Open, _read_yaml, load_config, parse_override, set_path, validate
+from dcg.config import Choice, Open, load_config, read_config_file, parse_override, set_path, validate
 from dcg.errors import ConfigError
 
 #: The keys of a sweep file, with their defaults (see :mod:`dcg.config` for the schema language).
@@ -237,7 +237,7 @@ def _find_base_config(path: Path, seen: tuple[Path, ...] = ()) -> Path | None:
     path = path.resolve()
     if path in seen:
         return None  # load_config reports the cycle
-    data = _read_yaml(path)
+    data = read_config_file(path)
     if isinstance(data.get("base_config"), str) and data["base_config"]:
         return (path.parent / data["base_config"]).resolve()
     base = data.get("base")

@@ -36,7 +36,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
-RESULTS = ROOT / "bench" / "results"
+RESULTS = Path(os.environ.get("DCG_BENCH_OUT") or ROOT / "bench" / "results")
 
 CONFIGS = {"loglinear": ROOT / "configs" / "default.yaml", "neural": ROOT / "configs" / "neural.yaml"}
 SPLITS = ("test", "novel")
@@ -68,7 +68,7 @@ def bench_kind(kind: str, corpus, quick: bool, limit: int | None, seed: int = 0)
     if quick:
         overrides += ["corpus.train_fraction=0.25"]
         if kind == "neural":
-            overrides += ["model.neural.epochs=4"]
+            overrides += ["model.neural.epochs=1"]
     cfg = load_train_config(CONFIGS[kind], overrides)
     examples = select_examples(corpus, cfg["corpus"]["train_splits"], cfg["corpus"], cfg["seed"],
                                cfg["corpus"]["train_fraction"])
@@ -145,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
     import train  # noqa: F401  (registers the neural kind)
 
     corpus = load_corpus(ROOT / "data" / "corpus")
-    limit = args.limit if args.limit is not None else (30 if args.quick else None)
+    limit = args.limit if args.limit is not None else (15 if args.quick else None)
     rows = []
     for kind in args.kinds:
         if kind == "neural":

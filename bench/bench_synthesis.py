@@ -38,10 +38,12 @@ REFERENCE = Path(os.environ.get("DCG_GR1_REFERENCE", ROOT.parent / "shared" / "r
 FIXTURES = ROOT / "tests" / "fixtures" / "gr1"
 RESULTS = Path(os.environ.get("DCG_BENCH_OUT") or Path(__file__).resolve().parent / "results")
 
-QUICK = ["baby_network.slugsin", "fastslow_ICRA.slugsin", "multi_robot_scenario.compiled.slugsin",
+SMALL = ["baby_network.slugsin", "fastslow_ICRA.slugsin", "multi_robot_scenario.compiled.slugsin",
          "networks.slugsin", "water_reservoir.compiled.slugsin", "robot_3capsules.slugsin",
          "amba_2.slugsin"]
-FULL = QUICK + ["amba_3.slugsin", "amba_4.slugsin", "amba_5.slugsin"]
+FULL = SMALL + ["amba_3.slugsin", "amba_4.slugsin", "amba_5.slugsin"]
+#: --quick: one unrealizable spec, the paper-size robot spec and the smallest arbiter.
+QUICK = ["baby_network.slugsin", "robot_3capsules.slugsin", "amba_2.slugsin"]
 
 
 def spec_path(name: str) -> Path:
@@ -174,7 +176,7 @@ def _fmt(values: list[float] | None) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="only small specs and amba_2")
+    ap.add_argument("--quick", action="store_true", help="baby_network, the 3-capsule robot spec and amba_2")
     ap.add_argument("--specs", nargs="*", help="spec names (substrings of the default list or file names)")
     ap.add_argument("--repeats", type=int, default=None, help="runs per spec (default 5 quick, 3 full)")
     ap.add_argument("--no-omega", action="store_true", help="skip omega")

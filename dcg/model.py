@@ -145,6 +145,23 @@ def log_sigmoid_pair(z: np.ndarray) -> np.ndarray:
     return out
 
 
+def class_sample_weights(y: np.ndarray, sample_weight: np.ndarray | None, class_weight: str,
+                         positive_weight: float) -> np.ndarray:
+    """Per-row weights: ``sample_weight`` (default 1), re-balanced so each class carries half the
+    total weight when ``class_weight == "balanced"``, true rows then scaled by ``positive_weight``."""
+    w = np.ones(y.shape[0]) if sample_weight is None else np.asarray(sample_weight, dtype=float).copy()
+    if w.shape != y.shape or (w < 0).any():
+        raise ValueError("sample_weight must be non-negative, one per row")
+    if class_weight == "balanced":
+        total, pos = w.sum(), w[y].sum()
+        neg = total - pos
+        if pos > 0 and neg > 0:
+            w[y] *= total / (2 * pos)
+            w[~y] *= total / (2 * neg)
+    w[y] *= positive_weight
+    return w
+
+
 class LogLinearFactorModel:
     """The DCG's log-linear factor: p(true) = sigmoid(w . f + b) over binary features f.
 
@@ -204,17 +221,7 @@ class LogLinearFactorModel:
         y = np.asarray(y, dtype=bool)
         if X.shape[0] != y.shape[0]:
             raise ValueError(f"X has {X.shape[0]} rows but y has {y.shape[0]}")
-        w = np.ones(y.shape[0]) if sample_weight is None else np.asarray(sample_weight, dtype=float)
-        if w.shape != y.shape or (w < 0).any():
-            raise ValueError("sample_weight must be non-negative, one per row")
-        w = w.copy()
-        if self.class_weight == "balanced":
-            total, pos = w.sum(), w[y].sum()
-            neg = total - pos
-            if pos > 0 and neg > 0:
-                w[y] *= total / (2 * pos)
-                w[~y] *= total / (2 * neg)
-        w[y] *= self.positive_weight
+        w = class_sample_weights(y, sample_weight, self.class_weight, self.positive_weight)
         n_features = X.shape[1]
         if y.all() or not y.any():
             # One class only: no decision boundary to learn; predict the constant.

@@ -65,7 +65,7 @@ from scipy import sparse
 
 from dcg.config import Choice, defaults
 from dcg.errors import ConfigError, ModelError
-from dcg.model import log_sigmoid_pair, register_model_kind
+from dcg.model import class_sample_weights, log_sigmoid_pair, register_model_kind
 
 from .config import register_model_schema
 
@@ -248,17 +248,7 @@ class NeuralFactorModel:
                 "seed": self.seed}
 
     def _weights(self, y: np.ndarray, sample_weight: np.ndarray | None) -> np.ndarray:
-        w = np.ones(y.shape[0]) if sample_weight is None else np.asarray(sample_weight, dtype=float).copy()
-        if w.shape != y.shape or (w < 0).any():
-            raise ValueError("sample_weight must be non-negative, one per row")
-        if self.class_weight == "balanced":
-            total, pos = w.sum(), w[y].sum()
-            neg = total - pos
-            if pos > 0 and neg > 0:
-                w[y] *= total / (2 * pos)
-                w[~y] *= total / (2 * neg)
-        w[y] *= self.positive_weight
-        return w
+        return class_sample_weights(y, sample_weight, self.class_weight, self.positive_weight)
 
     def fit(self, X: sparse.csr_matrix, y: np.ndarray, sample_weight: np.ndarray | None = None,
             validation: tuple[sparse.csr_matrix, np.ndarray, np.ndarray | None] | None = None

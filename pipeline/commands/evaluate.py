@@ -45,15 +45,11 @@ def run(args: argparse.Namespace) -> int:
     from dcg.corpus import load_corpus
     from dcg.errors import DCGError
     from eval.metrics import flat_metrics, summarize
-    from train import Grounder
+    from pipeline.commands.ground import load_grounder
     from train.config import TRAIN_SCHEMA, check_train_config, load_train_config, resolve_path
     from train.fit import select_examples
 
-    grounder = Grounder.load(args.model)
-    if args.beam is not None:
-        if args.beam < 1:
-            raise DCGError("--beam must be at least 1")
-        grounder.beam_width = args.beam
+    grounder = load_grounder(args.model, args.beam)
     if args.config is not None or not grounder.config:
         cfg = load_train_config(args.config, args.overrides)
     else:

@@ -34,17 +34,25 @@ def _print_text(g) -> None:
         print(f"  ({p.label} {' '.join(p.words)})  {syms}")
 
 
+def load_grounder(model_dir: str, beam: int | None = None):
+    """A trained grounder, with the beam width overridden if ``beam`` is given."""
+    from dcg.errors import DCGError
+    from train import Grounder
+
+    grounder = Grounder.load(model_dir)
+    if beam is not None:
+        if beam < 1:
+            raise DCGError("--beam must be at least 1")
+        grounder.beam_width = beam
+    return grounder
+
+
 def run(args: argparse.Namespace) -> int:
     from dcg.errors import DCGError
     from dcg.tree import parse_tree
     from dcg.world import resolve_world
-    from train import Grounder
 
-    grounder = Grounder.load(args.model)
-    if args.beam is not None:
-        if args.beam < 1:
-            raise DCGError("--beam must be at least 1")
-        grounder.beam_width = args.beam
+    grounder = load_grounder(args.model, args.beam)
     world = resolve_world(args.world)
     jobs: list[tuple[str, str]] = []         # (kind of input, text)
     jobs += [("tree", t) for t in args.tree]

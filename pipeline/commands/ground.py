@@ -48,6 +48,8 @@ def load_grounder(model_dir: str, beam: int | None = None):
 
 
 def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from dcg.errors import DCGError
     from dcg.tree import parse_tree
     from dcg.world import resolve_world
@@ -57,14 +59,12 @@ def run(args: argparse.Namespace) -> int:
     jobs: list[tuple[str, str]] = []         # (kind of input, text)
     jobs += [("tree", t) for t in args.tree]
     if args.input:
-        fh = sys.stdin if args.input == "-" else open(args.input, encoding="utf-8")
         try:
-            jobs += [("text", line.rstrip("\n")) for line in fh if line.strip()]
-        except OSError as e:
-            raise DCGError(f"{args.input}: cannot read: {e}") from None
-        finally:
-            if fh is not sys.stdin:
-                fh.close()
+            lines = sys.stdin.readlines() if args.input == "-" else \
+                Path(args.input).read_text(encoding="utf-8").splitlines()
+        except (OSError, UnicodeDecodeError) as e:
+            raise DCGError(f"{args.input}: cannot read the input file: {getattr(e, 'strerror', None) or e}") from None
+        jobs += [("text", line.rstrip("\n")) for line in lines if line.strip()]
     if args.utterance:
         jobs.append(("text", " ".join(args.utterance)))
     if not jobs:

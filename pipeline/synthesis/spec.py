@@ -197,15 +197,13 @@ def check_spec(spec: GR1Spec) -> CheckedSpec:
 # .slugsin reading and writing
 # ---------------------------------------------------------------------------
 
-def parse_slugsin(text: str, source: str = "<memory>") -> GR1Spec:
-    """Read a slugs ``.slugsin`` file: ``[SECTION]`` headers, one name or prefix formula a line.
+def read_sections(text: str, source: str = "<memory>") -> dict[str, list[tuple[int, str]]]:
+    """The (line number, stripped line) pairs of each ``[SECTION]`` of a slugs file.
 
-    Lines starting with ``#`` are comments. Raises :class:`SpecError` with
-    ``source:line`` for unknown sections, lines outside a section, malformed
-    formulas and variables a section may not use.
+    Used for both ``.slugsin`` and ``.structuredslugs``; ``#`` lines are comments.
+    Raises :class:`SpecError` for an unknown section or a line outside any section.
     """
-    sections: dict[str, list[str]] = {k: [] for k in HEADERS}
-    lines: dict[str, list[int]] = {k: [] for k in HEADERS}
+    sections: dict[str, list[tuple[int, str]]] = {k: [] for k in HEADERS}
     current: str | None = None
     for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
@@ -219,8 +217,20 @@ def parse_slugsin(text: str, source: str = "<memory>") -> GR1Spec:
             continue
         if current is None:
             raise SpecError(f"line {line!r} is not inside a [SECTION]", source=source, line=number)
-        sections[current].append(line)
-        lines[current].append(number)
+        sections[current].append((number, line))
+    return sections
+
+
+def parse_slugsin(text: str, source: str = "<memory>") -> GR1Spec:
+    """Read a slugs ``.slugsin`` file: ``[SECTION]`` headers, one name or prefix formula a line.
+
+    Lines starting with ``#`` are comments. Raises :class:`SpecError` with
+    ``source:line`` for unknown sections, lines outside a section, malformed
+    formulas and variables a section may not use.
+    """
+    numbered = read_sections(text, source)
+    sections = {k: [line for _, line in v] for k, v in numbered.items()}
+    lines = {k: [number for number, _ in v] for k, v in numbered.items()}
     spec = GR1Spec(
         inputs=tuple(sections["inputs"]), outputs=tuple(sections["outputs"]),
         **{s: tuple(sections[s]) for s in FORMULA_SECTIONS},

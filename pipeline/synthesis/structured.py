@@ -26,7 +26,7 @@ import re
 from dataclasses import dataclass
 
 from .errors import SpecError
-from .spec import FORMULA_SECTIONS, HEADERS, SECTION_OF_HEADER, GR1Spec, IntegerVariable, check_spec
+from .spec import FORMULA_SECTIONS, HEADERS, GR1Spec, IntegerVariable, check_spec, read_sections
 
 _WORD = re.compile(r"[a-zA-Z_.'@]+[a-zA-Z0-9_.'@]*")
 _NUM = re.compile(r"[0-9]+")
@@ -391,20 +391,7 @@ def _range_constraint(bits: list[str], size: int) -> str:
 
 def parse_structuredslugs(text: str, source: str = "<memory>") -> GR1Spec:
     """Read a ``.structuredslugs`` file and compile it to a Boolean :class:`GR1Spec`."""
-    sections: dict[str, list[tuple[int, str]]] = {k: [] for k in HEADERS}
-    current: str | None = None
-    for number, raw in enumerate(text.splitlines(), start=1):
-        line = raw.strip()
-        if not line or line.startswith("#"):
-            continue
-        if line.startswith("["):
-            if line not in SECTION_OF_HEADER:
-                raise SpecError(f"unknown section {line!r}", source=source, line=number)
-            current = SECTION_OF_HEADER[line]
-            continue
-        if current is None:
-            raise SpecError(f"line {line!r} is not inside a [SECTION]", source=source, line=number)
-        sections[current].append((number, line))
+    sections = read_sections(text, source)
 
     booleans: set[str] = set()
     integers: dict[str, IntegerVariable] = {}

@@ -20,7 +20,7 @@ variations:
   - {name: no-children, features.groups.children: false}
   - {name: no-geometry, features.groups.geometry: false}
   - {name: no-containment, features.groups.containment: false}
-  - {name: no-child_ties, features.groups.child_ties: false}
+  - {name: with-child_ties, features.groups.child_ties: true}   # off by default
   - {name: no-value_cover, features.groups.value_cover: false}
   - {name: no-value_words, features.groups.value_words: false}
 evaluation: {method: cv, folds: 5}

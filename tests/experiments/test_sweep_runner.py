@@ -22,16 +22,8 @@ SCHEMA = {
 }
 
 
-@pytest.fixture(scope="module")
-def _module_mlflow_store(tmp_path_factory):
-    return tmp_path_factory.mktemp("mlruns") / "mlflow.db"
-
-
-@pytest.fixture(autouse=True)
-def _isolated_mlflow(_module_mlflow_store, monkeypatch):
-    """One throwaway store for this module's tests (overrides conftest's per-test one: creating
-    a sqlite store takes seconds); never the checkout's."""
-    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{_module_mlflow_store}")
+# one mlflow store per module (tests/experiments/conftest.py)
+pytestmark = pytest.mark.usefixtures("module_mlflow_store")
 
 
 def fake_trial(config: dict, seed: int) -> TrialOutput:

@@ -26,6 +26,7 @@ features:
     child_ties: false
     value_cover: true
     value_words: true
+    word_classes: true
 model:
   kind: loglinear
   C: 10.0
@@ -39,6 +40,8 @@ inference:
   max_contexts: 16
   prune_margin: 5.0
   nonempty: auto        # never predict an empty set: always, never, auto (always if no training phrase had one)
+  parser: auto          # chunk (world-aware, dcg.chunker) for the Astrobee space, pcfg (dcg.parse) otherwise
+  min_confidence: 0.5   # below this a command or fact is not acted on ("did you mean ...?")
 evaluation:
   train_accuracy_limit: 2000
 output_dir: runs/models/default

@@ -4,6 +4,7 @@ description: train, evaluate and run the paper's scenarios
 train_config: configs/default.yaml
 model_dir: runs/models/default
 evaluate:
+  meaning_sets: [free]  # blind sets in data/corpus/free/, raw text with intended meanings
   splits: [test, novel]
   parsed: true          # also ground parsed raw text, not only the annotated trees
 scenarios: configs/scenarios/paper.yaml

@@ -11,7 +11,7 @@ from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Iterator
 
-from .symbols import SPATIAL_RELATIONS, Symbol
+from .symbols import SPATIAL_RELATIONS, SPEECH_ACTS, Symbol
 from .world import World
 
 #: Object types that can hold other objects ("the screwdriver is in the toolbox").
@@ -84,6 +84,30 @@ def build_symbol_space(world: World) -> SymbolSpace:
         if o.is_capsule or o.id == world.robot:
             continue
         syms += [Symbol.make("located", o.id, p) for p in places if p != o.id]
-    syms += [Symbol.make("action", "navigate", c) for c in caps]
-    syms += [Symbol.make("action", "pickup", o.id) for o in objs if o.can_be_picked]
+    actions = [Symbol.make("action", "navigate", c) for c in caps]
+    actions += [Symbol.make("action", "pickup", o.id) for o in objs if o.can_be_picked]
+    syms += actions
+    syms += talk_symbols(world, places)
     return SymbolSpace.from_symbols(world, syms)
+
+
+def talk_symbols(world: World, places: Iterable[str]) -> list[Symbol]:
+    """Questions, negated commands and speech acts: what is said but never acted on.
+
+    Each question mirrors a fact or a goal of the space (``ask_located`` every
+    ``located``, ``ask_connected`` every ``connected``, ``ask_route`` every
+    navigation goal), so the model tells "is the camera in columbus?" from
+    "the camera is in columbus" over the same arguments.
+    """
+    objs, caps, places = world.objects, world.capsule_ids, list(places)
+    syms = [Symbol.make("ask_where", o.id) for o in objs]
+    syms += [Symbol.make("ask_connected", a, b) for i, a in enumerate(caps) for b in caps[i + 1:]]
+    syms += [Symbol.make("ask_located", o.id, p) for o in objs
+             if not o.is_capsule and o.id != world.robot for p in places if p != o.id]
+    syms += [Symbol.make("ask_route", c) for c in caps]
+    syms += [Symbol.make("ask_contents", p) for p in places]
+    syms += [Symbol.make("ask_capabilities")]
+    syms += [Symbol.make("negated", "navigate", c) for c in caps]
+    syms += [Symbol.make("negated", "pickup", o.id) for o in objs if o.can_be_picked]
+    syms += [Symbol.make("speech_act", a) for a in SPEECH_ACTS]
+    return syms

@@ -37,6 +37,12 @@ ACTIONS: tuple[str, ...] = ("navigate", "pickup")
 DECLARATIVE = "declarative"
 ACTION = "action"
 CONCEPT = "concept"
+#: Kinds of talk that never move the robot or change its world (see :mod:`dcg.kinds`).
+QUESTION = "question"
+NEGATED = "negated"
+SPEECH_ACT = "speech_act"
+#: Values of ``speech_act(...)``: small talk, a stop/abort, a request the robot cannot do.
+SPEECH_ACTS: tuple[str, ...] = ("social", "stop", "unsupported")
 
 
 @dataclass(frozen=True)
@@ -45,7 +51,7 @@ class SymbolClass:
 
     ``roles`` names each positional argument: ``object`` and ``place`` are ids
     of world objects, ``type`` an object type, ``relation`` a spatial relation,
-    ``action`` an action name.
+    ``action`` an action name, ``act`` a speech act (:data:`SPEECH_ACTS`).
     """
 
     name: str
@@ -64,6 +70,16 @@ SYMBOL_CLASSES: dict[str, SymbolClass] = {
         SymbolClass("connected", ("object", "object"), DECLARATIVE, symmetric=True),
         SymbolClass("located", ("object", "place"), DECLARATIVE),
         SymbolClass("action", ("action", "object"), ACTION),
+        # Questions answered from the world model ("where is the drill?"); never acted on.
+        SymbolClass("ask_where", ("object",), QUESTION),
+        SymbolClass("ask_connected", ("object", "object"), QUESTION, symmetric=True),
+        SymbolClass("ask_located", ("object", "place"), QUESTION),
+        SymbolClass("ask_route", ("object",), QUESTION),
+        SymbolClass("ask_contents", ("place",), QUESTION),
+        SymbolClass("ask_capabilities", (), QUESTION),
+        # A negated or cancelled command ("don't go to columbus"): not a command.
+        SymbolClass("negated", ("action", "object"), NEGATED),
+        SymbolClass("speech_act", ("act",), SPEECH_ACT),
     )
 }
 

@@ -35,10 +35,11 @@ from scipy import sparse
 
 from dcg.errors import ModelError
 from dcg.space import SymbolSpace
+from dcg.text import within_one_edit
 from dcg.tree import Phrase, Word
 
 from .tables import SpaceTables, build_tables, flat_values
-from .templates import GROUPS_SINCE_V2, T_CS, T_LS, T_WS, language_atoms, resolve_groups, stem
+from .templates import GROUPS_SINCE_V2, GROUPS_SINCE_V3, T_CS, T_LS, T_WS, language_atoms, resolve_groups, stem
 from .vocab import MAX_ATOMS, AtomVocab, FeatureIndex, pack
 
 #: A child context: for each child phrase, the rows (symbol indices) of its grounding set.
@@ -100,6 +101,17 @@ def _match_names(seq: Sequence[str], index: Mapping[str, list[tuple[tuple[str, .
             if tuple(seq[i:i + len(name)]) == name:
                 found.add(obj)
     return found
+
+
+def _name_stem(s: str, t: SpaceTables) -> str:
+    """``s``, or the one-word name stem of the world it is a typo of ("hamroni" -> "harmoni")."""
+    if len(s) < 5 or s in t.part_index or s in t.name_index or s in t.type_index:
+        return s
+    hit = t.fuzzy.get(s)
+    if hit is None:
+        close = [w for w in t.fuzzy_words if within_one_edit(s, w)]
+        hit = t.fuzzy[s] = close[0] if len(close) == 1 else s
+    return hit
 
 
 @dataclass
@@ -165,7 +177,7 @@ class Featurizer:
     ignore atoms and features they never saw.
     """
 
-    STATE_VERSION = 2   # 2: groups child_ties, value_cover, value_words (version-1 states: off)
+    STATE_VERSION = 3   # 2: child_ties, value_cover, value_words; 3: word_classes (older: off)
 
     def __init__(self, groups: Mapping[str, bool] | None = None):
         self.groups = resolve_groups(groups)
@@ -207,12 +219,13 @@ class Featurizer:
     @classmethod
     def from_state(cls, meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]) -> "Featurizer":
         version = meta.get("version")
-        if version not in (1, cls.STATE_VERSION):
+        if version not in (1, 2, cls.STATE_VERSION):
             raise ModelError(f"feature state version {version!r} is not "
                              f"{cls.STATE_VERSION}; retrain the model")
         groups = dict(meta["groups"])
-        if version == 1:       # fitted before these groups existed: their features are not in it
-            groups.update({g: False for g in GROUPS_SINCE_V2 if g not in groups})
+        # fitted before these groups existed: their features are not in it
+        newer = (GROUPS_SINCE_V2 if version == 1 else ()) + (GROUPS_SINCE_V3 if version in (1, 2) else ())
+        groups.update({g: False for g in newer if g not in groups})
         f = cls(groups)
         f.vocab = AtomVocab(meta["atoms"])
         f.known_words = set(meta["known_words"])
@@ -262,7 +275,7 @@ class Featurizer:
         """(row, atom) pairs saying the phrase names the row's object (or its type)."""
         if not self.groups["world_names"]:
             return _EMPTY, _EMPTY
-        own = [stem(w.text) for w in phrase.words]
+        own = [_name_stem(stem(w.text), t) for w in phrase.words]
         if not own:
             return _EMPTY, _EMPTY
         named = _match_names(own, t.name_index)
@@ -420,10 +433,11 @@ class Featurizer:
         symbols = tuple(sorted({g for child in context for g in child}))
         if not symbols:
             return _EMPTY, _EMPTY
+        key = tuple(tuple(child) for child in context)
         cache = t.child_cache.setdefault(("contexts",), OrderedDict())  # type: ignore[call-overload]
-        hit = cache.get(symbols)
+        hit = cache.get(key)
         if hit is not None:
-            cache.move_to_end(symbols)
+            cache.move_to_end(key)
             return hit
         parts = [self._child_entries(t, g) for g in symbols]
         rows = [p[0] for p in parts]
@@ -435,12 +449,33 @@ class Featurizer:
             cov_rows, cov_atoms = _cover_atoms(t, self.vocab, [p[3] for p in parts], t.n_values, "vcover")
             rows.append(cov_rows)
             atoms.append(cov_atoms)
+        if self.groups["children"]:
+            amb_rows, amb_atoms = self._ambiguity_entries(t, context)
+            rows.append(amb_rows)
+            atoms.append(amb_atoms)
         result = _unique_entries(np.concatenate(rows), np.concatenate(atoms))
         if self.vocab.frozen:      # while fitting, atoms are still being numbered
-            cache[symbols] = result
+            cache[key] = result
             while len(cache) > _CONTEXT_CACHE_SIZE:
                 cache.popitem(last=False)
         return result
+
+    def _ambiguity_entries(self, t: SpaceTables, context: ChildContext) -> tuple[np.ndarray, np.ndarray]:
+        """amb -- the candidate takes an object that one child grounds *together with
+        others* ("the drill" when there are two): a command on it would be a guess, which
+        the shared-value atoms alone cannot tell from a child that names it alone."""
+        symbols = t.space.symbols
+        hit: list[int] = []
+        for child in context:
+            objs = [g for g in child if symbols[g].cls == "object"]
+            if len(objs) > 1:
+                for g in objs:
+                    hit += [r for r, _, _, is_obj in t.value_rows.get(str(symbols[g].args[0]), ())
+                            if is_obj]
+        if not hit:
+            return _EMPTY, _EMPTY
+        rows = sorted_unique(np.array(hit, dtype=np.int64))
+        return rows, np.full(rows.size, t.atom(self.vocab, "amb"), dtype=np.int64)
 
     def _coverage_entries(self, t: SpaceTables, parts: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]]
                           ) -> tuple[np.ndarray, np.ndarray]:

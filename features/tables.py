@@ -18,6 +18,7 @@ from typing import Iterator, Mapping
 
 import numpy as np
 
+from dcg.lexicon import TYPE_SYNONYMS
 from dcg.space import CONTAINER_TYPES, SymbolSpace
 from dcg.symbols import SYMBOL_CLASSES, Symbol
 from dcg.world import World
@@ -135,6 +136,9 @@ class SpaceTables:
     n_values: np.ndarray         # argument positions (values, nested ones included) of each row
     relations: RelationTables
     sym_sig: np.ndarray | None = None   # each row's symbol-atom signature id (the featurizer's)
+    #: one-word name and type stems of 5+ letters, and the typos already resolved to them
+    fuzzy_words: tuple[str, ...] = ()
+    fuzzy: dict[str, str] = field(default_factory=dict)
     child_cache: dict[int, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     atom_cache: dict[str, int] = field(default_factory=dict)
 
@@ -218,13 +222,17 @@ def build_tables(space: SymbolSpace, vocab: AtomVocab, groups: Mapping[str, bool
                     if s not in FUNCTION_WORDS and len(seq) > 1:
                         part_index.setdefault(s, set()).add(i)
         type_index.setdefault(" ".join(stems(o.type)), set()).add(i)
+        for synonym in TYPE_SYNONYMS.get(o.type, ()):    # "the torch" is the flashlight
+            type_index.setdefault(" ".join(stems(synonym)), set()).add(i)
     return SpaceTables(
         space=space, sym_indptr=sym_indptr, sym_atoms=sym_atoms, sym_row=sym_row,
         uniq_atoms=uniq.astype(np.int64), sym_local=local.astype(np.int64).ravel(),
         ctx_indptr=ctx_indptr, ctx_atoms=ctx_atoms,
         object_index=object_index, row_object=row_object, obj_indptr=obj_indptr,
         obj_entry_row=obj_entry_row, obj_entry_role=obj_entry_role, name_index=name_index,
-        part_index=part_index, type_index=type_index, type_value_rows=type_value_rows,
+        part_index=part_index, type_index=type_index,
+        fuzzy_words=tuple(sorted(w for w in set(part_index) | set(type_index) if len(w) >= 5)),
+        type_value_rows=type_value_rows,
         word_value_rows=word_value_rows,
         value_rows=value_rows, n_object_values=n_object_values,
         n_values=n_values, relations=relation_tables(world))

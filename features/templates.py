@@ -26,6 +26,7 @@ from typing import Mapping
 from nltk.stem.snowball import SnowballStemmer
 
 from dcg.errors import ConfigError
+from dcg.lexicon import word_classes
 from dcg.tree import Phrase
 
 T_LS, T_WS, T_CS = 1, 2, 3
@@ -52,12 +53,16 @@ GROUPS: dict[str, tuple[bool, str]] = {
                           "arguments (tie:): region(back,o2) -> reference=o2 and relation=back"),
     "value_cover": (True, "every argument value of the candidate (object or not) is a value of some "
                           "child grounding (vcover:all), or only some are (vcover:part)"),
+    "word_classes": (True, "semantic classes of the phrase's own words from dcg.lexicon (c=motion, "
+                           "c=negation, c=question, ...): unseen words of a known class share its weight"),
     "value_words": (True, "one of the phrase's own words is one of the candidate's literal (non-object) "
                           "values, stemmed (valword): 'the back' -> spatial_relation(back)"),
 }
 
 #: Groups added after feature-state version 1; a version-1 model was fitted without them.
 GROUPS_SINCE_V2 = ("child_ties", "value_cover", "value_words")
+#: Added in feature-state version 3.
+GROUPS_SINCE_V3 = ("word_classes",)
 
 #: Words too common to identify an object when they are only part of its name.
 FUNCTION_WORDS = frozenset({
@@ -116,6 +121,10 @@ def language_atoms(phrase: Phrase, groups: Mapping[str, bool]) -> tuple[list[str
         full.append(f"L={phrase.label}")
     if groups["pos_tags"]:
         full += [f"p={w.pos}" for w in own]
+    classes: list[str] = []
+    if groups["word_classes"]:
+        classes = [f"c={c}" for w in lower for c in word_classes(w)]
+        full += classes
     if groups["structure"]:
         kids = phrase.phrases
         full.append(f"nw={min(len(own), 4)}")
@@ -126,4 +135,5 @@ def language_atoms(phrase: Phrase, groups: Mapping[str, bool]) -> tuple[list[str
         context.append(f"L={phrase.label}")
     if groups["stems"]:
         context += [f"s={s}" for s in stemmed]
+    context += classes
     return list(dict.fromkeys(full)), list(dict.fromkeys(context))

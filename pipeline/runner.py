@@ -3,8 +3,11 @@
 ``dcg run configs/pipeline.yaml`` (the README's first quick-start command):
 
 1. train the grounder from ``train_config`` and write it to ``model_dir``;
-2. evaluate it on each of ``evaluate.splits``, on the annotated trees and on
-   parsed raw text (root and complete-tree accuracy with 95% intervals, latency);
+2. evaluate it first on the blind meaning sets of ``evaluate.meaning_sets``
+   (``data/corpus/free/``: raw text written by writers who never saw the corpus;
+   right / not understood / acted on wrongly, :mod:`eval.outcomes`), then on each
+   of ``evaluate.splits``, on the annotated trees and on parsed raw text (root and
+   complete-tree accuracy with 95% intervals, latency);
 3. run the scenario file (the paper's three demonstrations) with that model;
 4. print the summary tables.
 
@@ -28,7 +31,7 @@ PIPELINE_SCHEMA: dict[str, Any] = {
     "train_config": "configs/default.yaml",
     "train_overrides": [],
     "model_dir": "runs/models/default",
-    "evaluate": {"splits": ["test", "novel"], "parsed": True},
+    "evaluate": {"meaning_sets": ["free"], "splits": ["test", "novel"], "parsed": True},
     "scenarios": "configs/scenarios/paper.yaml",
     "output_dir": "runs/pipeline",
     "mlflow": {"experiment": "dcg-pipeline", "tracking_uri": None},
@@ -53,7 +56,7 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print) -> 
     from train.fit import select_examples, train_grounder, training_accuracy
 
     from . import tracking
-    from .commands.evaluate import evaluate_examples
+    from .commands.evaluate import evaluate_examples, evaluate_meanings, overlap_report
     from .scenario import format_table, load_scenario_config, run_scenario_file
 
     tcfg = load_train_config(resolve_path(cfg["train_config"]), cfg["train_overrides"])
@@ -80,7 +83,27 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print) -> 
         report["train"] = {"examples": tr.n_examples, "phrases": tr.n_phrases, "features": tr.n_features,
                            "train_time_s": round(tr.train_s, 3), "train_root_accuracy": round(acc, 4)}
         log(f"trained on {tr.n_examples} examples in {tr.train_s:.2f} s -> {model_dir}")
-        # 2. evaluate
+        # 2. evaluate: the blind sets first, then the corpus splits
+        from dcg.meanings import load_meaning_set
+        from eval.outcomes import rates
+
+        report["free"] = {}
+        for name in cfg["evaluate"]["meaning_sets"]:
+            path = resolve_path(tcfg["corpus"]["path"]) / "free" / f"{name}.jsonl"
+            with tracking.run(cfg["mlflow"]["experiment"], run_name=f"evaluate:{name}", tracking_uri=uri,
+                              nested=True):
+                mexs = load_meaning_set(path)
+                recs = evaluate_meanings(grounder, mexs)
+                summary = rates(recs)
+                summary["overlap"] = overlap_report(mexs, recs, examples)
+                mlflow.log_params({"split": name, "parsed": True})
+                mlflow.log_metrics({k: v["value"] for k, v in summary.items()
+                                    if isinstance(v, dict) and "value" in v})
+                tracking.log_json(summary, "evaluation.json")
+            report["free"][name] = summary
+            log(f"{name}: commands/facts right {summary['in_scope_right']['value']:.3f}, other talk not acted on "
+                f"{summary['out_of_scope_not_acted']['value']:.3f}, acted on wrongly "
+                f"{summary['acted_wrongly']['value']:.3f} ({summary['n']} utterances)")
         report["evaluation"] = {}
         for split in cfg["evaluate"]["splits"]:
             exs = select_examples(corpus, [split], tcfg["corpus"], tcfg["seed"])
@@ -121,7 +144,16 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print) -> 
 
 
 def format_report(report: Mapping[str, Any]) -> str:
-    lines = ["## Grounding", "", "| split | examples | root accuracy (95% CI) | complete-tree accuracy (95% CI) | latency p50 / p95 ms |",
+    lines = ["## Grounding: blind sets (raw text)", "",
+             "| set | utterances | commands/facts right | not understood | acted on wrongly (all) | "
+             "other talk not acted on |", "|---|---|---|---|---|---|"]
+    for name, s in report.get("free", {}).items():
+        def c(key: str) -> str:
+            v = s[key]
+            return f"{v['value']:.3f} [{v['low']:.3f}, {v['high']:.3f}]"
+        lines.append(f"| {name} | {s['n']} | {c('in_scope_right')} | {c('in_scope_not_understood')} | "
+                     f"{c('acted_wrongly')} | {c('out_of_scope_not_acted')} |")
+    lines += ["", "## Grounding: corpus splits", "", "| split | examples | root accuracy (95% CI) | complete-tree accuracy (95% CI) | latency p50 / p95 ms |",
              "|---|---|---|---|---|"]
     for name, s in report["evaluation"].items():
         ra, ta, lat = s["root_accuracy"], s["tree_accuracy"], s["latency"]

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from dcg.chunker import annotate_meaning
+
 from dcg.corpus import load_corpus
 from dcg.world import load_world, resolve_world
 from pipeline import synth_corpus as sc
@@ -143,4 +145,9 @@ def test_relation_holds_uses_the_world_frame():
 def test_hand_checked_corpus_follows_the_annotator():
     corpus = load_corpus(CORPUS)
     for e in corpus:
-        assert sc.annotate(e.utterance, e.world).to_string() == e.tree.to_string(), e.id
+        if "written" in e.tags:
+            # written by other writers: bracketed from its meaning (the root) by dcg.chunker
+            meaning = e.tree.groundings[0] if e.tree.groundings else None
+            assert annotate_meaning(e.utterance, e.world, meaning).to_string() == e.tree.to_string(), e.id
+        else:
+            assert sc.annotate(e.utterance, e.world).to_string() == e.tree.to_string(), e.id

@@ -48,6 +48,12 @@ TRAIN_SCHEMA: dict[str, Any] = {
         "prune_margin": 5.0,            # drop kept solutions this many nats below the best (.inf: none)
         # never predict an empty grounding set: always, never, or auto (always when no training phrase has one)
         "nonempty": Choice("auto", ("auto", "always", "never")),
+        # how raw text becomes a tree: chunk (dcg.chunker, world-aware), pcfg (dcg.parse), or
+        # auto (chunk for the Astrobee symbol space, pcfg for imported corpora)
+        "parser": Choice("auto", ("auto", "chunk", "pcfg")),
+        # a command or fact whose least certain root symbol is below this is not acted on
+        # ("did you mean ...?"); 0 acts on every likeliest grounding
+        "min_confidence": 0.0,
     },
     "evaluation": {
         "train_accuracy_limit": 2000,   # ground at most this many training examples for train accuracy
@@ -83,6 +89,8 @@ def check_train_config(cfg: Mapping[str, Any], source: str = "config") -> dict[s
         raise bad("model.max_iter", "must be at least 1")
     if not cfg["inference"]["prune_margin"] > 0:
         raise bad("inference.prune_margin", "must be positive (.inf for no pruning)")
+    if not 0.0 <= cfg["inference"]["min_confidence"] < 1.0:
+        raise bad("inference.min_confidence", f"must be in [0, 1), got {cfg['inference']['min_confidence']}")
     for key in ("beam_width", "max_contexts"):
         if cfg["inference"][key] < 1:
             raise bad(f"inference.{key}", f"must be at least 1, got {cfg['inference'][key]}")

@@ -133,11 +133,16 @@ def train_grounder(cfg: Mapping[str, Any], corpus: Corpus | None = None,
     nonempty = cfg["inference"].get("nonempty", "never")
     if nonempty == "auto":
         nonempty = "always" if all(p.groundings for e in examples for p in e.tree.postorder()) else "never"
-    grounder = Grounder(featurizer, model, parser=parser, beam_width=cfg["inference"]["beam_width"],
+    space_builder = corpus.symbol_space if corpus is not None else "astrobee"
+    parsing = cfg["inference"].get("parser", "auto")
+    if parsing == "auto":
+        parsing = "chunk" if space_builder == "astrobee" else "pcfg"
+    grounder = Grounder(featurizer, model, parser=parser, parsing=parsing,
+                        min_confidence=float(cfg["inference"].get("min_confidence", 0.0)),
+                        beam_width=cfg["inference"]["beam_width"],
                         max_contexts=cfg["inference"]["max_contexts"],
                         prune_margin=cfg["inference"]["prune_margin"], nonempty=nonempty == "always",
-                        space_builder=corpus.symbol_space if corpus is not None else "astrobee",
-                        config=cfg, metadata={"corpus_hash": digest, "training": report.as_dict(),
+                        space_builder=space_builder, config=cfg, metadata={"corpus_hash": digest, "training": report.as_dict(),
                                               "example_ids_head": [e.id for e in examples[:20]]})
     if corpus is not None:
         # Ground the training worlds in the spaces the corpus built (shared feature tables).

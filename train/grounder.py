@@ -33,7 +33,9 @@ import numpy as np
 from dcg import __version__
 from dcg.corpus import SPACE_BUILDERS
 from dcg.errors import DCGError, ModelError
+from dcg.chunker import chunk_parse
 from dcg.inference import Context, beam_search
+from dcg.kinds import Kind, classify_root
 from dcg.model import FactorModel, load_model, save_model
 from dcg.space import SymbolSpace
 from dcg.symbols import Symbol
@@ -48,7 +50,9 @@ MODEL_FILE = "model.json"
 FEATURES_FILE = "features.npz"
 PARSER_DIR = "parser"
 
-ACTION, DECLARATIVE, CONCEPT, UNKNOWN = "action", "declarative", "concept", "unknown"
+UNKNOWN = Kind.UNKNOWN
+#: How raw text becomes a phrase tree (``Grounder.parsing``).
+PARSINGS = ("chunk", "pcfg")
 
 
 @dataclass(frozen=True)
@@ -68,41 +72,27 @@ class Grounding:
     utterance: str
     tree: Phrase                      # annotated with the predicted sets
     root: tuple[Symbol, ...]
-    kind: str                         # 'action' | 'declarative' | 'concept' | 'unknown'
+    kind: Kind                        # dcg.kinds.Kind: what the robot does with it
     phrases: tuple[PhraseGrounding, ...]   # post-order, root last
     reason: str | None
     latency_ms: float
     score: float                      # joint log-probability of the chosen solution
+    #: p(true) of the least certain root symbol (1.0 for an empty root): how sure the factor
+    #: model is of what the robot would act on
+    confidence: float = 1.0
+    #: what a grounding below the grounder's ``min_confidence`` would have been ("did you mean")
+    suggestion: tuple[Symbol, ...] = ()
 
     def to_json(self) -> dict[str, Any]:
         return {
-            "utterance": self.utterance, "kind": self.kind,
+            "utterance": self.utterance, "kind": self.kind.value,
             "symbols": [s.text for s in self.root], "reason": self.reason,
             "latency_ms": round(self.latency_ms, 4), "score": self.score,
+            "confidence": round(self.confidence, 6), "suggestion": [s.text for s in self.suggestion],
             "tree": self.tree.to_string(),
             "phrases": [{"label": p.label, "words": list(p.words), "symbols": [s.text for s in p.symbols],
                          "probabilities": [round(x, 6) for x in p.probabilities]} for p in self.phrases],
         }
-
-
-def classify_root(root: Sequence[Symbol]) -> tuple[str, str | None]:
-    """(kind, reason) of a root grounding set; the reason explains every non-executable kind."""
-    actions = [s for s in root if s.is_action]
-    declarations = [s for s in root if s.is_declarative]
-    if not root:
-        return UNKNOWN, "no action or declaration grounded (the root's set is empty)"
-    if actions and declarations:
-        return UNKNOWN, "the root mixes actions and declarations: " + " ".join(s.text for s in root)
-    if len(actions) > 1:
-        return UNKNOWN, "several actions grounded: " + " ".join(s.text for s in actions)
-    if len(actions) == 1:
-        return ACTION, None
-    if declarations and len(declarations) == len(root):
-        return DECLARATIVE, None
-    if declarations:
-        return UNKNOWN, "declarations mixed with other symbols: " + " ".join(s.text for s in root)
-    return CONCEPT, "no action or declaration grounded; the utterance describes " + " ".join(
-        s.text for s in root)
 
 
 def _flat_tree(tokens: Sequence[str]) -> Phrase:
@@ -131,7 +121,7 @@ class Grounder:
     """
 
     def __init__(self, featurizer: Featurizer, model: FactorModel, *, parser: Any = None,
-                 beam_width: int = 4, max_contexts: int = 16, prune_margin: float = 5.0,
+                 parsing: str = "pcfg", beam_width: int = 4, min_confidence: float = 0.0, max_contexts: int = 16, prune_margin: float = 5.0,
                  nonempty: bool = False, space_builder: str = "astrobee",
                  config: Mapping[str, Any] | None = None, metadata: Mapping[str, Any] | None = None,
                  space_cache_size: int = 32):
@@ -142,11 +132,21 @@ class Grounder:
                              f"{featurizer.n_features}: they were not trained together")
         if space_builder not in SPACE_BUILDERS:
             raise ModelError(f"unknown symbol space builder {space_builder!r}; known: {sorted(SPACE_BUILDERS)}")
+        if parsing not in PARSINGS:
+            raise ModelError(f"unknown parsing {parsing!r}; known: {', '.join(PARSINGS)}")
+        if not 0.0 <= min_confidence < 1.0:
+            raise ValueError(f"min_confidence must be in [0, 1), got {min_confidence}")
         if beam_width < 1 or max_contexts < 1 or not prune_margin > 0:
             raise ValueError("beam_width and max_contexts must be at least 1, prune_margin positive")
         self.featurizer = featurizer
         self.model = model
         self.parser = parser
+        #: how :meth:`ground` turns raw text into a tree: "chunk" (dcg.chunker, with the
+        #: world's names and geometry) or "pcfg" (the trained :attr:`parser`)
+        self.parsing = parsing
+        #: below this confidence a command or fact is not acted on: kind unknown, with the
+        #: grounding kept as ``suggestion`` ("did you mean ...?")
+        self.min_confidence = float(min_confidence)
         self.beam_width = beam_width
         self.max_contexts = max_contexts
         self.prune_margin = float(prune_margin)
@@ -223,9 +223,15 @@ class Grounder:
             for i, (p, sol) in enumerate(zip(result.phrases, result.solutions)))
         root = sets[len(phrases) - 1]
         kind, reason = classify_root(root)
-        return Grounding(utterance=utterance, tree=annotated, root=root, kind=kind, phrases=phrases,
-                         reason=reason, latency_ms=(time.perf_counter() - start) * 1e3,
-                         score=float(result.score))
+        confidence = min(result.solutions[-1].probabilities, default=1.0)
+        suggestion: tuple[Symbol, ...] = ()
+        if kind.acts and confidence < self.min_confidence:
+            suggestion, kind = root, Kind.UNKNOWN
+            reason = f"not sure enough to act (confidence {confidence:.2f})"
+        return Grounding(utterance=utterance, tree=annotated, root=root if not suggestion else (),
+                         kind=kind, phrases=phrases, reason=reason,
+                         latency_ms=(time.perf_counter() - start) * 1e3, score=float(result.score),
+                         confidence=float(confidence), suggestion=suggestion)
 
     def ground(self, utterance: str, world: World) -> Grounding:
         """Parse raw text with :attr:`parser` and ground it.
@@ -241,10 +247,10 @@ class Grounder:
         if not self.known_words(tokens):
             return self._unknown(utterance, _flat_tree(tokens),
                                  "none of the words (" + " ".join(tokens) + ") was seen in training", start)
-        if self.parser is None:
+        if self.parsing == "pcfg" and self.parser is None:
             raise DCGError("this model has no parser; pass a tree (dcg ground --tree '(VP ...)')")
         try:
-            tree = self.parser.parse(utterance)
+            tree = chunk_parse(utterance, world) if self.parsing == "chunk" else self.parser.parse(utterance)
         except DCGError as e:
             return self._unknown(utterance, _flat_tree(tokens), f"cannot parse the utterance: {e}", start)
         return self.ground_tree(tree, world, utterance, _started=start)
@@ -278,7 +284,8 @@ class Grounder:
                 "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                 "factor_kind": self.model.kind, "n_features": self.featurizer.n_features,
                 "space_builder": self.space_builder,
-                "inference": {"beam_width": self.beam_width, "max_contexts": self.max_contexts,
+                "inference": {"parsing": self.parsing, "min_confidence": self.min_confidence,
+                              "beam_width": self.beam_width, "max_contexts": self.max_contexts,
                               "prune_margin": self.prune_margin, "nonempty": self.nonempty},
                 "parser": self.parser is not None,
                 "config": self.config, "metadata": self.metadata, "features": meta,
@@ -328,7 +335,9 @@ class Grounder:
             if doc.get("parser") and (d / PARSER_DIR).is_dir():
                 parser = _load_parser(d / PARSER_DIR)
             inference = doc.get("inference", {})
-            return cls(featurizer, model, parser=parser, beam_width=int(inference.get("beam_width", 4)),
+            return cls(featurizer, model, parser=parser, parsing=str(inference.get("parsing", "pcfg")),
+                       min_confidence=float(inference.get("min_confidence", 0.0)),
+                       beam_width=int(inference.get("beam_width", 4)),
                        max_contexts=int(inference.get("max_contexts", 16)),
                        prune_margin=float(inference.get("prune_margin", 5.0)),
                        nonempty=bool(inference.get("nonempty", False)),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -15,7 +16,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("config", nargs="?", default=None,
                    help="config naming the corpus (default: the config the model was trained with)")
     p.add_argument("--model", required=True, help="model directory written by `dcg train`")
-    p.add_argument("--split", default=None, help="corpus split (default: the config's corpus.eval_split)")
+    p.add_argument("--split", default=None,
+                   help="corpus split (default: the config's corpus.eval_split), or a meaning set in "
+                        "<corpus>/free/ (free, free_dev): raw text with intended meanings, scored as "
+                        "right / not understood / acted on wrongly")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a config key (repeatable)")
     p.add_argument("--parse", action="store_true", help="parse the utterances with the model's parser "
@@ -39,8 +43,6 @@ def evaluate_examples(grounder, examples, parse: bool = False):
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from dcg.config import validate
     from dcg.corpus import load_corpus
     from dcg.errors import DCGError
@@ -61,6 +63,9 @@ def run(args: argparse.Namespace) -> int:
             set_path(cfg, keys, value)
         cfg = check_train_config(validate(cfg, TRAIN_SCHEMA, f"{args.model} (model config)"))
     split = args.split or cfg["corpus"]["eval_split"]
+    meaning_set = resolve_path(cfg["corpus"]["path"]) / "free" / f"{split}.jsonl"
+    if meaning_set.is_file():
+        return run_meaning_set(args, grounder, cfg, meaning_set)
     corpus = load_corpus(resolve_path(cfg["corpus"]["path"]))
     examples = select_examples(corpus, [split], cfg["corpus"], cfg["seed"])
     if not examples:
@@ -103,4 +108,116 @@ def run(args: argparse.Namespace) -> int:
     if summary["errors"]:
         print(f"  root errors ({len(summary['errors'])}): {' '.join(summary['errors'][:20])}"
               + (" ..." if len(summary["errors"]) > 20 else ""))
+    return 0
+
+
+def evaluate_meanings(grounder, examples, group: str = "voice"):
+    """Ground each raw utterance of a meaning set; one :class:`eval.outcomes.OutcomeRecord` each."""
+    from eval.outcomes import OutcomeRecord, outcome_of
+
+    records = []
+    for ex in examples:
+        g = grounder.ground(ex.utterance, ex.world)
+        records.append(OutcomeRecord(
+            ex.id, ex.utterance, ex.meaning, ex.in_scope, g.root, g.kind,
+            outcome_of(ex.meaning, ex.in_scope, g.root, g.kind), g.latency_ms, g.confidence,
+            getattr(ex, group, "")))
+    return records
+
+
+def overlap_report(examples, records, train_examples) -> dict:
+    """How much of a held-out set a training example already covers.
+
+    *Template*: the utterance with every mention of a world object replaced by its
+    kind (``go to the <capsule>``); an example *overlaps* when a training utterance has
+    the same template. *In vocabulary*: every non-mention word occurs in training.
+    Reports the count and the in-scope accuracy of each group.
+    """
+    from dcg.chunker import find_mentions
+    from dcg.text import tokenize
+    from eval.outcomes import Outcome
+
+    def template(utterance, world) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        tokens = tokenize(utterance)
+        out, words, i = [], [], 0
+        for m in find_mentions(tokens, world):
+            out += tokens[i:m.start]
+            words += tokens[i:m.start]
+            out.append(f"<{m.kind}>")
+            i = m.end
+        out += tokens[i:]
+        words += tokens[i:]
+        return tuple(out), tuple(words)
+
+    seen_templates, vocabulary = set(), set()
+    for ex in train_examples:
+        t, w = template(ex.utterance, ex.world)
+        seen_templates.add(t)
+        vocabulary.update(w)
+    groups: dict[str, list] = {"same template as a training example": [], "new template": [],
+                               "every word seen in training": [], "some word unseen": []}
+    for ex, r in zip(examples, records):
+        t, w = template(ex.utterance, ex.world)
+        groups["same template as a training example" if t in seen_templates else "new template"].append(r)
+        groups["every word seen in training" if set(w) <= vocabulary else "some word unseen"].append(r)
+    out = {}
+    for name, rs in groups.items():
+        ins = [r for r in rs if r.in_scope]
+        out[name] = {"n": len(rs), "n_in_scope": len(ins),
+                     "in_scope_right": (sum(r.outcome == Outcome.RIGHT for r in ins) / len(ins)) if ins else None,
+                     "acted_wrongly": sum(r.outcome == Outcome.ACTED_WRONGLY for r in rs)}
+    return out
+
+
+def run_meaning_set(args, grounder, cfg, path) -> int:
+    from dcg.corpus import load_corpus
+    from dcg.meanings import load_meaning_set
+    from eval.metrics import quantile_interval
+    from eval.outcomes import by_group, rates
+    from train.config import resolve_path
+    from train.fit import select_examples
+
+    examples = load_meaning_set(path)
+    records = evaluate_meanings(grounder, examples)
+    summary = rates(records)
+    lat = [r.latency_ms for r in records]
+    summary["latency"] = {"p50_ms": quantile_interval(lat, 0.5).as_dict(), "max_ms": max(lat)}
+    summary["by_voice"] = by_group(records)
+    corpus = load_corpus(resolve_path(cfg["corpus"]["path"]))
+    train = select_examples(corpus, cfg["corpus"]["train_splits"], cfg["corpus"], cfg["seed"])
+    summary["overlap"] = overlap_report(examples, records, train)
+    summary.update({"split": path.stem, "meaning_set": str(path), "model": str(args.model), "parsed": True})
+    if not args.no_mlflow:
+        from pipeline import tracking
+
+        with tracking.run(cfg["mlflow"]["experiment"], run_name=f"evaluate:{Path(args.model).name}:{path.stem}",
+                          tracking_uri=cfg["mlflow"]["tracking_uri"], tags={"command": "evaluate"}):
+            import mlflow
+
+            mlflow.log_params({"model": str(args.model), "split": path.stem, "parsed": True})
+            mlflow.log_metrics({k: v["value"] for k, v in summary.items()
+                                if isinstance(v, dict) and "value" in v})
+            tracking.log_json(summary, "evaluation.json")
+            mlflow.log_text("".join(json.dumps({
+                "id": r.id, "utterance": r.utterance, "meaning": r.meaning.text if r.meaning else None,
+                "predicted": [s.text for s in r.predicted], "kind": r.kind.value,
+                "outcome": r.outcome.value, "confidence": r.confidence}) + "\n" for r in records),
+                "predictions.jsonl")
+    if args.json:
+        print(json.dumps(summary, indent=2, default=str))
+        return 0
+    print(f"{path.stem}: {summary['n']} utterances parsed from raw text "
+          f"({summary['n_in_scope']} commands and facts, {summary['n_out_of_scope']} questions and other talk)")
+    for key, label in (("in_scope_right", "commands/facts right"),
+                       ("in_scope_not_understood", "commands/facts not understood"),
+                       ("in_scope_acted_wrongly", "commands/facts acted on wrongly"),
+                       ("out_of_scope_not_acted", "other talk not acted on"),
+                       ("out_of_scope_answered_right", "other talk recognised"),
+                       ("acted_wrongly", "all utterances acted on wrongly")):
+        v = summary[key]
+        print(f"  {label:<34} {v['value']:.3f}  95% CI [{v['low']:.3f}, {v['high']:.3f}]  ({v['k']}/{v['n']})")
+    for name, g in summary["overlap"].items():
+        acc = "n/a" if g["in_scope_right"] is None else f"{g['in_scope_right']:.3f}"
+        print(f"  {name:<38} {g['n']:>4} utterances, commands/facts right {acc}")
+    print(f"  latency ms: p50 {summary['latency']['p50_ms']['value']:.3f}, max {summary['latency']['max_ms']:.3f}")
     return 0

@@ -113,7 +113,9 @@ def test_symbol_space_of_paper_world(paper_full):
     assert parse_symbol("region(connected,laptop)") not in space   # only capsules connect
     assert parse_symbol("action(pickup,jem)") not in space
     assert parse_symbol("located(drill,jem)") in space
-    assert 70 <= len(space) <= 110           # the paper: about 77 symbols per example
+    talk = sum(n for cls, n in counts.items() if cls.startswith("ask_") or cls in ("negated", "speech_act"))
+    assert talk == 35                        # questions, negated commands, speech acts
+    assert 70 <= len(space) - talk <= 110    # the paper: about 77 symbols per example
     again = build_symbol_space(paper_full)
     assert again.symbols == space.symbols    # canonical order
     assert [space.index_of(s) for s in space] == list(range(len(space)))

@@ -11,7 +11,7 @@ from dcg.errors import DCGError, ModelError
 from dcg.symbols import parse_symbol
 from dcg.tree import parse_tree
 from dcg.world import resolve_world, world_from_dict
-from train import Grounder, Grounding, classify_root
+from train import Grounder, Grounding
 from train.dataset import build_training_rows
 from train.fit import train_grounder
 from features.featurizer import Featurizer
@@ -140,20 +140,19 @@ def test_bad_text_gets_unknown_not_an_exception(grounder, paper_full):
 def test_ground_without_a_parser_says_so(grounder, paper_full):
     if grounder.parser is not None:
         pytest.skip("this grounder has a parser")
-    with pytest.raises(DCGError, match="no parser"):
-        grounder.ground("go to the jem capsule", paper_full)
-
-
-def test_classify_root():
-    s = parse_symbol
-    assert classify_root((s("action(navigate,jem)"),)) == ("action", None)
-    assert classify_root((s("connected(harmony,jem)"), s("located(drill,jem)")))[0] == "declarative"
-    assert classify_root(())[0] == "unknown"
-    kind, reason = classify_root((s("action(navigate,jem)"), s("action(pickup,drill)")))
-    assert kind == "unknown" and "several actions" in reason
-    kind, reason = classify_root((s("action(navigate,jem)"), s("connected(harmony,jem)")))
-    assert kind == "unknown" and "mixes" in reason
-    assert classify_root((s("object(drill)"),))[0] == "concept"
+    parsing = grounder.parsing
+    grounder.parsing = "pcfg"
+    try:
+        with pytest.raises(DCGError, match="no parser"):
+            grounder.ground("go to the jem capsule", paper_full)
+    finally:
+        grounder.parsing = parsing
+    # the world-aware chunk parser needs no trained parser
+    grounder.parsing = "chunk"
+    try:
+        assert grounder.ground("go to the jem capsule", paper_full).tree.label == "VP"
+    finally:
+        grounder.parsing = parsing
 
 
 def test_bigger_world_grounds_the_same_command(grounder):

@@ -201,7 +201,8 @@ def test_groundings_are_ignored_by_f1():
 def test_corpus_training_trees_parse_back():
     from dcg.corpus import load_corpus
 
-    corpus = load_corpus(ROOT / "data" / "corpus" / "train.jsonl")
+    # the controlled fragment's trees (the written examples are chunked, dcg.chunker)
+    corpus = [e for e in load_corpus(ROOT / "data" / "corpus" / "train.jsonl") if "written" not in e.tags]
     trees = [e.tree for e in corpus]
     p = UtteranceParser().fit(trees)
     res = corpus_bracket_f1((e.tree, p.parse(e.utterance)) for e in corpus)

@@ -1,0 +1,114 @@
+"""Add the examples written by other writers (``written/*.jsonl``) to train and dev.
+
+``written/`` holds utterances written for the training worlds by five writer
+sessions that were given only ``written/BRIEF.md`` (the setting, the world
+files and the meaning notation) and a part each: a phrasing family
+(``navigation``: commands to fly, negated and look-alike requests;
+``objects``: pick-ups, location facts, object questions;
+``connections_talk``: connection facts, questions, social talk, stop,
+unsupported and unclear talk) or a group of voices (``voices_ops``: crew on a
+radio loop and ground controllers; ``voices_people``: new users, non-native
+speakers, tired crew). They never saw
+the corpus, its templates, the code or the blind ``free`` sets. Each line is
+``{"world", "utterance", "meaning"}`` in the notation of
+:func:`pipeline.meaning_annotator.meaning_symbol`.
+
+Every line is bracketed and grounded by
+:func:`pipeline.meaning_annotator.annotate_meaning` from its meaning; lines it
+refuses (a meaning whose object the words do not pick out, e.g. "the left
+drill" with no landmark, which the symbol space cannot express) are left out
+and counted. A seeded 15 % of the kept lines go to dev, the rest to train.
+Earlier ``written`` examples in train.jsonl / dev.jsonl are replaced, every
+other line is kept as it is; utterances that occur in test or novel (in any
+world) are dropped. Run after build_handwritten.py and build_train_dev.py:
+
+    .venv/bin/python data/corpus/authoring/build_written.py
+"""
+
+from __future__ import annotations
+
+import json
+import random
+import sys
+from collections import Counter
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+CORPUS = HERE.parent
+REPO = CORPUS.parent.parent
+sys.path.insert(0, str(REPO))
+
+from dcg.text import tokenize  # noqa: E402
+from dcg.world import atomic_write_text, resolve_world  # noqa: E402
+from dcg.meanings import meaning_symbol  # noqa: E402
+from dcg.chunker import annotate_meaning  # noqa: E402
+from dcg.fragment import AnnotationError  # noqa: E402
+
+SEED = 20261216
+DEV_FRACTION = 0.15
+FAMILIES = ("navigation", "objects", "connections_talk", "voices_ops", "voices_people")
+
+
+def kind_tags(meaning: str) -> list[str]:
+    head = meaning.split()[0]
+    if head in ("navigate", "pickup"):
+        return [head]
+    if head in ("connected", "located"):
+        return ["declaration", "connection" if head == "connected" else "location"]
+    if head.startswith("ask_"):
+        return ["question"]
+    if head.startswith("not_"):
+        return ["negated"]
+    return ["out_of_scope", head]
+
+
+def main() -> int:
+    held_out = set()
+    for split in ("test", "novel"):
+        for line in (CORPUS / f"{split}.jsonl").read_text(encoding="utf-8").splitlines():
+            held_out.add(" ".join(tokenize(json.loads(line)["utterance"])))
+    worlds: dict[str, object] = {}
+    rows: list[dict] = []
+    refused: Counter = Counter()
+    seen: set[tuple[str, str]] = set()
+    for family in FAMILIES:
+        path = HERE / "written" / f"{family}.jsonl"
+        for lineno, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            if not line.strip():
+                continue
+            d = json.loads(line)
+            wname, utt, meaning = d["world"], d["utterance"], d["meaning"]
+            key = (wname, " ".join(tokenize(utt)))
+            if not key[1] or key in seen or key[1] in held_out:
+                refused["duplicate, empty or in test/novel"] += 1
+                continue
+            seen.add(key)
+            if wname not in worlds:
+                worlds[wname] = resolve_world(wname, [CORPUS / "worlds"])
+            try:
+                tree = annotate_meaning(utt, worlds[wname], meaning_symbol(meaning))
+            except (AnnotationError, ValueError) as e:
+                refused[meaning.split()[0]] += 1
+                print(f"left out {path.name}:{lineno}: {e}", file=sys.stderr)
+                continue
+            rows.append({"utterance": utt, "world": wname, "tree": tree.to_string(),
+                         "tags": kind_tags(meaning) + ["written", family]})
+    rng = random.Random(SEED)
+    rng.shuffle(rows)
+    n_dev = round(DEV_FRACTION * len(rows))
+    parts = {"dev": rows[:n_dev], "train": rows[n_dev:]}
+    for split, new in parts.items():
+        path = CORPUS / f"{split}.jsonl"
+        kept = [line for line in path.read_text(encoding="utf-8").splitlines()
+                if line.strip() and "written" not in json.loads(line).get("tags", [])]
+        out = list(kept)
+        for i, row in enumerate(new, 1):
+            out.append(json.dumps({"id": f"{split}-w{i:04d}", **row}, ensure_ascii=False))
+        atomic_write_text(path, "\n".join(out) + "\n")
+        print(f"{split}: {len(kept)} kept + {len(new)} written = {len(out)}")
+    print(f"left out: {sum(refused.values())} {dict(refused)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,94 @@
+"""What kind of utterance a root grounding is: the one policy the grounder and the controller share.
+
+The root phrase's grounding set decides what the robot does with an utterance.
+Only two kinds are *acted on*: an ``action`` (fly, pick up) and a
+``declarative`` (a fact that changes the world model). Everything else is
+answered in words and never moves the robot or changes its world:
+
+=============  ================================================================
+kind           root set
+=============  ================================================================
+action         exactly one ``action(...)``, optionally with declarations, which
+               are applied first ("the drill is in harmony, get it" style
+               utterances; :class:`pipeline.state_controller.StateController`)
+declarative    only ``connected(...)`` / ``located(...)``
+question       exactly one ``ask_*(...)`` symbol, nothing executable
+negated        exactly one ``negated(a,o)`` ("don't go to columbus")
+social         ``speech_act(social)``: thanks, greetings, small talk
+stop           ``speech_act(stop)``: stop, abort, hold
+unsupported    ``speech_act(unsupported)``: a request the robot cannot do
+concept        only concept symbols (a noun phrase such as "the drill")
+unknown        empty, several actions, or executable symbols mixed with
+               questions, negations or speech acts: conflicting readings are
+               never acted on
+=============  ================================================================
+"""
+
+from __future__ import annotations
+
+from enum import Enum
+from typing import Sequence
+
+from .symbols import ACTION, DECLARATIVE, NEGATED, QUESTION, SPEECH_ACT, Symbol
+
+
+class Kind(str, Enum):
+    """The kind of an utterance (a ``str``, so ``kind == "action"`` reads naturally)."""
+
+    ACTION = "action"
+    DECLARATIVE = "declarative"
+    QUESTION = "question"
+    NEGATED = "negated"
+    SOCIAL = "social"
+    STOP = "stop"
+    UNSUPPORTED = "unsupported"
+    CONCEPT = "concept"
+    UNKNOWN = "unknown"
+
+    def __str__(self) -> str:
+        return self.value
+
+    @property
+    def acts(self) -> bool:
+        """Whether the robot acts on this kind (moves, or changes its world model)."""
+        return self in (Kind.ACTION, Kind.DECLARATIVE)
+
+
+def _texts(symbols: Sequence[Symbol]) -> str:
+    return " ".join(s.text for s in symbols)
+
+
+def classify_root(root: Sequence[Symbol]) -> tuple[Kind, str | None]:
+    """(kind, reason) of a root grounding set; the reason explains every kind not acted on."""
+    if not root:
+        return Kind.UNKNOWN, "nothing in the utterance was understood as a command, a fact or a question"
+    actions = [s for s in root if s.kind == ACTION]
+    declarations = [s for s in root if s.kind == DECLARATIVE]
+    questions = [s for s in root if s.kind == QUESTION]
+    negations = [s for s in root if s.kind == NEGATED]
+    acts = [s for s in root if s.kind == SPEECH_ACT]
+    executable = actions + declarations
+    talk = questions + negations + acts
+    if executable and talk:
+        return Kind.UNKNOWN, "the utterance reads both as something to do and as " + _texts(talk)
+    if len(actions) > 1:
+        return Kind.UNKNOWN, "several commands at once: " + _texts(actions)
+    if actions:
+        return Kind.ACTION, None
+    if declarations:
+        if len(declarations) == len(root):
+            return Kind.DECLARATIVE, None
+        return Kind.UNKNOWN, "facts mixed with other symbols: " + _texts(root)
+    if len(talk) > 1:
+        return Kind.UNKNOWN, "several readings at once: " + _texts(talk)
+    if questions:
+        return Kind.QUESTION, "a question (answered, nothing is done)"
+    if negations:
+        return Kind.NEGATED, "a negated command (nothing is done)"
+    if acts:
+        value = str(acts[0].args[0]) if acts[0].args else ""
+        try:
+            return Kind(value), f"{value} (nothing is done)"
+        except ValueError:
+            return Kind.UNKNOWN, f"an unknown speech act {acts[0].text}"
+    return Kind.CONCEPT, "no command, fact or question; the utterance describes " + _texts(root)

@@ -1,0 +1,93 @@
+"""What happened to each utterance of a meaning set: right, not understood, or acted on wrongly.
+
+A wrong action is worse than "I did not understand", so the three are kept
+apart. For an utterance with intended meaning *m* and predicted root set *R*
+of kind *k* (:class:`dcg.kinds.Kind`):
+
+* **in scope** (*m* is a command or a fact): *right* if the robot acts on
+  exactly *m* (``R == {m}``); *not understood* if it does not act (any kind
+  but action/declarative); *acted on wrongly* if it acts on anything else;
+* **out of scope** (a question, a negated command, talk, an unsupported
+  request, or nothing understandable): *acted on wrongly* if it acts at all,
+  else *not acted on*; among those, *answered right* if ``R == {m}`` (or, for
+  *m* = nothing, the kind is ``unknown``).
+
+Rates carry 95% Wilson intervals (:func:`eval.metrics.wilson`).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any, Iterable, Sequence
+
+from dcg.kinds import Kind
+from dcg.symbols import Symbol
+
+from .metrics import Interval, wilson
+
+
+class Outcome(str, Enum):
+    RIGHT = "right"
+    NOT_UNDERSTOOD = "not_understood"
+    ACTED_WRONGLY = "acted_wrongly"
+    NOT_ACTED = "not_acted"          # out of scope, not acted on, but not the intended answer
+    ANSWERED_RIGHT = "answered_right"  # out of scope, recognised as what it is
+
+
+@dataclass(frozen=True)
+class OutcomeRecord:
+    id: str
+    utterance: str
+    meaning: Symbol | None
+    in_scope: bool
+    predicted: tuple[Symbol, ...]
+    kind: Kind
+    outcome: Outcome
+    latency_ms: float
+    confidence: float = 1.0
+    group: str = ""             # e.g. the writer's voice
+
+
+def outcome_of(meaning: Symbol | None, in_scope: bool, predicted: Sequence[Symbol], kind: Kind) -> Outcome:
+    acted = kind.acts
+    if in_scope:
+        if acted and tuple(predicted) == (meaning,):
+            return Outcome.RIGHT
+        return Outcome.ACTED_WRONGLY if acted else Outcome.NOT_UNDERSTOOD
+    if acted:
+        return Outcome.ACTED_WRONGLY
+    if meaning is None:
+        return Outcome.ANSWERED_RIGHT if kind == Kind.UNKNOWN else Outcome.NOT_ACTED
+    return Outcome.ANSWERED_RIGHT if tuple(predicted) == (meaning,) else Outcome.NOT_ACTED
+
+
+def rates(records: Sequence[OutcomeRecord]) -> dict[str, Any]:
+    """The three rates (and the out-of-scope detail) with intervals and counts."""
+    ins = [r for r in records if r.in_scope]
+    oos = [r for r in records if not r.in_scope]
+    c_in = Counter(r.outcome for r in ins)
+    c_out = Counter(r.outcome for r in oos)
+    wrong = sum(r.outcome == Outcome.ACTED_WRONGLY for r in records)
+
+    def iv(k: int, n: int) -> dict[str, Any]:
+        i: Interval = wilson(k, n)
+        return {"value": i.value, "low": i.low, "high": i.high, "k": k, "n": n}
+
+    return {
+        "n": len(records), "n_in_scope": len(ins), "n_out_of_scope": len(oos),
+        "in_scope_right": iv(c_in[Outcome.RIGHT], len(ins)),
+        "in_scope_not_understood": iv(c_in[Outcome.NOT_UNDERSTOOD], len(ins)),
+        "in_scope_acted_wrongly": iv(c_in[Outcome.ACTED_WRONGLY], len(ins)),
+        "out_of_scope_not_acted": iv(len(oos) - c_out[Outcome.ACTED_WRONGLY], len(oos)),
+        "out_of_scope_answered_right": iv(c_out[Outcome.ANSWERED_RIGHT], len(oos)),
+        "acted_wrongly": iv(wrong, len(records)),
+    }
+
+
+def by_group(records: Iterable[OutcomeRecord]) -> dict[str, dict[str, Any]]:
+    groups: dict[str, list[OutcomeRecord]] = {}
+    for r in records:
+        groups.setdefault(r.group, []).append(r)
+    return {g: rates(rs) for g, rs in sorted(groups.items())}

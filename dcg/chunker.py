@@ -201,6 +201,8 @@ _LINKERS = frozenset("that which that's thats is sitting located lying floating 
                      "kept stored right just currently sits lies".split())
 #: A linker sequence must not be only a copula: "the camera is in columbus" states a place.
 _COPULAS = frozenset("is sits lies 's are was".split())
+#: Nouns of a spatial relation ("on the left").
+_RELATION_NOUNS = {"left": "left", "right": "right", "front": "front", "back": "back"}
 #: Words and word pairs that take back what was just said.
 CORRECTION_WORDS = frozenset({"correction", "correcting"})
 CORRECTION_PAIRS = frozenset({("i", "mean"), ("i", "meant"), ("no", "wait"), ("scratch", "that"),
@@ -300,6 +302,14 @@ class _Builder:
                 pps[p] = (end, _P("PP", g, *words, node), ids, kind)
             else:
                 pps[s] = (end, node, ids, kind)
+        # 4b. "the left" / "the right" without a landmark still name a relation, as in
+        #     the paper's "(NP {spatial_relation(left)} (DT the) (NN left))"
+        covered = {i for st, (e, *_r) in pps.items() for i in range(st, e)}
+        for i in range(self.n - 1):
+            rel = _RELATION_NOUNS.get(t[i + 1])
+            if t[i] == "the" and rel and i not in covered and i + 1 not in covered:
+                pps[i] = (i + 2, _P("NP", [_sym("spatial_relation", rel)], Word("DT", "the"),
+                                    Word("NN", t[i + 1])), frozenset(), "relation")
         # 5. the root: chunks plus every other word; what a correction retracts is one
         #    phrase grounding nothing ("go to columbus, correction, destiny")
         retract = self._retracted(pps)

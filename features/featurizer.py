@@ -280,7 +280,9 @@ class Featurizer:
             return _EMPTY, _EMPTY
         named = _match_names(own, t.name_index)
         subtree = _match_names([stem(w) for w in phrase.tokens()], t.name_index) - named
-        parts = {o for s in own for o in t.part_index.get(s, ())} - named
+        # words that spell one object's whole name do not also name others in part
+        # ("mini research module 1" is not "mini research module 2")
+        parts = set() if named else {o for s in own for o in t.part_index.get(s, ())}
         typed = {o for s in own for o in t.type_index.get(s, ())}
         rows: list[np.ndarray] = []
         atoms: list[np.ndarray] = []

@@ -11,6 +11,11 @@ the simulated robot between turns; each :meth:`Session.handle` returns a
 :class:`Turn` with the reply in words, what was grounded, whether the spec was
 realizable, whether the task succeeded (judged on the simulator's true state),
 the path flown and the time of every stage.
+
+Only commands and facts (and a yes to a repair question) can fly a mission:
+questions, negated commands, small talk, stop and unsupported requests are
+answered in words (:mod:`pipeline.answers`). Typing ``help`` gives the
+capabilities answer without the grounder.
 """
 
 from __future__ import annotations
@@ -21,13 +26,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+from dcg.kinds import Kind
+from dcg.symbols import Symbol
 from dcg.world import World
 
 from .executive import ExecutiveConfig, MissionResult, run_mission
 from .sim.geometry import Station, load_station
 from .sim.simulator import Simulator
 from .specwriter import display_name
-from .state_controller import PLAN, QUESTION, StateController
+from .state_controller import PLAN, QUESTION, StateController, kind_of
 
 _YES = {"yes", "y", "yeah", "yep", "yes it is", "correct", "affirmative", "it is", "right", "true",
         "yes they are", "they are", "sure"}
@@ -35,9 +42,23 @@ _NO = {"no", "n", "nope", "no it is not", "no it isn't", "negative", "it is not"
        "no they are not", "not"}
 
 
+#: Typed without the grounder: the capabilities answer (``ask_capabilities()``).
+_HELP = {"help", "help me", "help please", "please help"}
+CAPABILITIES = Symbol.make("ask_capabilities")
+
+
+def _words(text: str) -> str:
+    return " ".join(re.sub(r"[^a-z' ]", " ", text.lower()).split())
+
+
+def is_help(text: str) -> bool:
+    """True for the literal word ``help`` ("help", "Help!", "help me")."""
+    return _words(text) in _HELP
+
+
 def yes_or_no(text: str) -> bool | None:
     """True for yes, False for no, None when the words are not an answer."""
-    words = " ".join(re.sub(r"[^a-z' ]", " ", text.lower()).split())
+    words = _words(text)
     if words in _YES:
         return True
     if words in _NO:
@@ -50,7 +71,7 @@ class Turn:
     """One input and everything that came of it."""
 
     utterance: str
-    kind: str                      # grounding kind, or "answer" for a yes/no
+    kind: str                      # the utterance's dcg.kinds.Kind value, or "answer" for a yes/no
     symbols: tuple[str, ...]
     reply: str
     reply_kind: str
@@ -116,16 +137,22 @@ class Session:
         if answer is not None:
             reply = self.controller.answer(answer)
             kind, symbols = "answer", ("yes",) if answer else ("no",)
+            acts = True                     # a yes may replan the pending command
+        elif is_help(utterance):
+            reply = self.controller.handle((CAPABILITIES,))
+            kind, symbols, acts = Kind.QUESTION.value, (CAPABILITIES.text,), False
         else:
             grounding = self.grounder.ground(utterance, self.world)
             reply = self.controller.handle(grounding)
-            kind, symbols = grounding.kind, tuple(s.text for s in grounding.root)
+            k = kind_of(tuple(grounding.root), getattr(grounding, "kind", None))
+            kind, symbols, acts = k.value, tuple(s.text for s in grounding.root), k.acts
         turn = Turn(utterance=utterance, kind=kind, symbols=symbols, reply=reply.text,
                     reply_kind=reply.kind, realizable=reply.realizable,
                     question=reply.question.text if reply.kind == QUESTION and reply.question else None,
                     timings=dict(reply.timings),
                     spec_paths={k: str(v) for k, v in reply.spec_paths.items()})
-        if reply.kind == PLAN and reply.controller is not None:
+        # Only commands, facts and yes/no answers fly: a question, a negation or talk never does.
+        if acts and reply.kind == PLAN and reply.controller is not None:
             self._fly(reply, turn)
         turn.timings["wall_ms"] = round((time.perf_counter() - t0) * 1000.0, 3)
         self.turns.append(turn)

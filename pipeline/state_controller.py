@@ -14,6 +14,22 @@ A grounded utterance arrives (any object with ``.root``, ``.kind``,
   why (:func:`pipeline.repair.diagnose`) and ask a targeted question about
   the best verified repair; :meth:`StateController.answer` takes the reply.
 
+Everything else is answered in words, never changing the world or moving the
+robot. The kind comes from the grounding (:class:`dcg.kinds.Kind`), or from
+:func:`dcg.kinds.classify_root` on the root for bare symbols:
+
+* **question** (``ask_where``, ``ask_connected``, ``ask_located``,
+  ``ask_route``, ``ask_contents``, ``ask_capabilities``): reply kind
+  :data:`ANSWER`, answered from the world model by :mod:`pipeline.answers`;
+  a pending question stays pending;
+* **negated** (``negated(navigate,c)``): "OK, I will not go to Columbus."
+  (acknowledged; a pending command with that goal is dropped);
+* **social**: a short friendly reply; **stop**: "Stopping: I am holding
+  position in the JEM." (any pending command is dropped); **unsupported**:
+  refused, saying what the robot can do;
+* **unknown** / **concept**: not understood, saying which objects or
+  capsules were understood and suggesting the nearest command form.
+
 Decisions on bad input (the world is never changed by a refused input):
 
 * commands about unknown things, navigation to a non-capsule, picking up a
@@ -43,14 +59,19 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
 from dcg.errors import WorldError
+from dcg.kinds import Kind, classify_root
 from dcg.space import is_container
-from dcg.symbols import Symbol
+from dcg.symbols import NEGATED as NEGATED_SYMBOL
+from dcg.symbols import QUESTION as QUESTION_SYMBOL
+from dcg.symbols import SPEECH_ACT, Symbol
 from dcg.world import World
 
+from .answers import answer as answer_question
+from .answers import place_phrase
 from .repair import (CONFIRM_MOVE, OPEN, Diagnosis, Question, Repair,
                      RepairSession, apply_fact, diagnose, fact_text, oriented, plan_text)
-from .specwriter import (BINARY, NAVIGATE, ONE_HOT, CommandError, Goal, RobotSpec, display_name,
-                         object_phrase, write_spec)
+from .specwriter import (BINARY, NAVIGATE, ONE_HOT, PICKUP, CommandError, Goal, RobotSpec, display_name,
+                         list_phrase, object_phrase, write_spec)
 
 #: Reply kinds.
 ACKNOWLEDGED = "acknowledged"
@@ -60,6 +81,7 @@ REFUSED = "refused"
 NOT_UNDERSTOOD = "not_understood"
 CANCELLED = "cancelled"
 UNREALIZABLE = "unrealizable"     # only with repair=False
+ANSWER = "answer"                 # a question answered from the world model
 
 #: Repairs of stations with more capsules are verified in the binary encoding (``verify_encoding="auto"``).
 VERIFY_BINARY_ABOVE = 12
@@ -113,6 +135,38 @@ def _roots(grounding: Any) -> tuple[tuple[Symbol, ...], str | None, str, float |
         root = (root,)
     return (tuple(root), getattr(grounding, "kind", None), getattr(grounding, "reason", "") or "",
             getattr(grounding, "latency_ms", None))
+
+
+_TALK = (QUESTION_SYMBOL, NEGATED_SYMBOL, SPEECH_ACT)
+
+
+def kind_of(root: Sequence[Symbol], kind: Any = None) -> Kind:
+    """The utterance's :class:`~dcg.kinds.Kind`, by the one policy (:func:`dcg.kinds.classify_root`).
+
+    The root decides. A grounding that carries a kind which does not act (say
+    ``question``, or ``unknown`` because it was not confident enough) is never
+    acted on, whatever its root holds.
+    """
+    if not root or not all(isinstance(s, Symbol) for s in root):
+        return Kind.UNKNOWN
+    derived = classify_root(root)[0]
+    try:
+        carried = Kind(str(kind)) if kind is not None else None
+    except ValueError:
+        carried = None
+    if derived.acts and carried is not None and not carried.acts:
+        return Kind.UNKNOWN
+    return derived
+
+
+def _mentioned(world: World, root: Sequence[Symbol]) -> list[str]:
+    """Ids of world objects the symbols name (objects and places, nested symbols too), in order."""
+    out: list[str] = []
+    for s in root:
+        for v in s.strings():
+            if v in world and v != world.robot and v not in out:
+                out.append(v)
+    return out
 
 
 @dataclass
@@ -223,24 +277,32 @@ class StateController:
         return reply
 
     # --- handling -----------------------------------------------------------------------
-    def _handle(self, root: tuple[Symbol, ...], kind: str | None, reason: str,
+    def _handle(self, root: tuple[Symbol, ...], kind: Any, reason: str,
                 timings: dict[str, float]) -> Reply:
-        if not root or kind == "unknown":
-            why = f" ({reason})" if reason else ""
-            return self._keep_question(Reply(NOT_UNDERSTOOD, f"Sorry, I did not understand that{why}."))
         bad = [s for s in root if not isinstance(s, Symbol)]
         if bad:
             return self._keep_question(Reply(NOT_UNDERSTOOD, f"Sorry, I cannot use {bad[0]!r}."))
+        k = kind_of(root, kind)
+        if k == Kind.QUESTION:
+            return self._answer_question(root, reason)
+        if k == Kind.NEGATED:
+            return self._negated(root, reason)
+        if k == Kind.SOCIAL:
+            return self._keep_question(Reply(
+                ACKNOWLEDGED, "Glad to help! Tell me a module to fly to or an object to pick up, or ask "
+                              "me a question (say 'help' to hear what I can do)."))
+        if k == Kind.STOP:
+            return self._stop()
+        if k == Kind.UNSUPPORTED:
+            return self._keep_question(Reply(
+                REFUSED, "I cannot do that: I can fly to a module or pick up an object."))
         decls = [s for s in root if s.is_declarative]
         acts = [s for s in root if s.is_action]
-        if not decls and not acts:
-            what = ", ".join(str(s) for s in root)
-            return self._keep_question(Reply(
-                NOT_UNDERSTOOD, f"I understood {what}, but that is neither a command nor a fact about "
-                                f"the station."))
-        if len(acts) > 1:
+        if len(acts) > 1 and not any(s.kind in _TALK for s in root):
             return self._keep_question(Reply(
                 REFUSED, "Please give me one command at a time; I did not change anything."))
+        if not k.acts or (not decls and not acts):
+            return self._not_understood(root, reason)
         # Check every declaration before changing anything: a refused input leaves the world as it was.
         world = self._world
         texts: list[str] = []
@@ -275,6 +337,90 @@ class StateController:
             return self._replan(prefix, changed, timings)
         reply = Reply(ACKNOWLEDGED, prefix, world_changed=changed)
         return self._keep_question(reply)
+
+    # --- words only: questions, negations, speech acts, not understood ------------------
+    def _answer_question(self, root: tuple[Symbol, ...], reason: str) -> Reply:
+        questions = [s for s in root if s.kind == QUESTION_SYMBOL]
+        if len(questions) != 1:
+            return self._not_understood(root, reason)
+        return self._keep_question(Reply(ANSWER, answer_question(self._world, questions[0])))
+
+    def _negated(self, root: tuple[Symbol, ...], reason: str) -> Reply:
+        negations = [s for s in root if s.kind == NEGATED_SYMBOL]
+        if len(negations) != 1 or len(negations[0].args) != 2:
+            return self._not_understood(root, reason)
+        action, target = negations[0].args
+        world = self._world
+        if action in (NAVIGATE, PICKUP) and isinstance(target, str) and target in world:
+            what = Goal(action, target).describe(world)
+        else:
+            what = "do that"
+        text = f"OK, I will not {what}."
+        if self._drop_command(action, target):
+            text += " I have dropped that command."
+        return self._keep_question(Reply(ACKNOWLEDGED, text))
+
+    def _drop_command(self, action: Any, target: Any) -> bool:
+        """Forget a pending command with this goal (its repair question, or a deferred command)."""
+        dropped = False
+        session = self._session
+        if session is not None and (session.goal.action, session.goal.target) == (action, target):
+            self._session = None
+            if self._question is not None and self._question.kind == CONFIRM_MOVE:
+                self._suspended = None
+            else:
+                self._question = None
+            dropped = True
+        deferred = self._deferred
+        if deferred is not None and tuple(deferred.args) == (action, target):
+            self._deferred = None
+            dropped = True
+        return dropped
+
+    def _stop(self) -> Reply:
+        world = self._world
+        here = world.robot_capsule
+        text = "Stopping: I am holding position" + (f" in {place_phrase(world, here)}." if here else ".")
+        goal = self._session.goal if self._session is not None else None
+        if goal is None and self._deferred is not None and len(self._deferred.args) == 2:
+            action, target = self._deferred.args
+            goal = Goal(str(action), str(target))
+        pending = self._session is not None or self._deferred is not None or self._question is not None
+        self._session = None
+        self._question = None
+        self._suspended = None
+        self._deferred = None
+        if not pending:
+            return Reply(ACKNOWLEDGED, text)
+        if goal is not None and goal.target in world:
+            text += f" I have dropped the command to {goal.describe(world)}."
+        else:
+            text += " I have dropped my question."
+        return Reply(CANCELLED, text)
+
+    def _not_understood(self, root: tuple[Symbol, ...], reason: str) -> Reply:
+        """Say what was understood, if anything, and suggest the nearest command form."""
+        world = self._world
+        ids = _mentioned(world, root)
+        try_text = _suggestion(world, ids)
+        if not root:
+            why = f" ({reason})" if reason else ""
+            return self._keep_question(Reply(NOT_UNDERSTOOD, f"Sorry, I did not understand that{why}. "
+                                                             f"{try_text}"))
+        conflicting = any(s.kind in _TALK for s in root) and (
+            any(s.is_action or s.is_declarative for s in root)
+            or sum(s.kind in _TALK for s in root) > 1)
+        if ids:
+            things = list_phrase([f"'{object_phrase(world, i)}'" for i in ids])
+            if conflicting:
+                text = f"I understood {things} but could not tell what you want me to do, so I did nothing."
+            else:
+                text = f"I understood {things} but not what to do with {'it' if len(ids) == 1 else 'them'}."
+        elif conflicting:
+            text = "Sorry, I could not tell what you want me to do, so I did nothing."
+        else:
+            text = "Sorry, I did not understand what to do."
+        return self._keep_question(Reply(NOT_UNDERSTOOD, f"{text} {try_text}"))
 
     def _keep_question(self, reply: Reply) -> Reply:
         """Remind the operator of a question that is still open."""
@@ -494,6 +640,28 @@ def _negated(world: World, fact: Symbol, order: tuple[str, str] | None = None) -
         return f"{display_name(world, a)} is not connected to {display_name(world, b)}"
     o, p = fact.args
     return f"{object_phrase(world, o)} is not in {object_phrase(world, p)}"
+
+
+def _suggestion(world: World, ids: Sequence[str]) -> str:
+    """"Try: go to Columbus, or pick up the drill." -- with the capsule and object understood, if any."""
+    caps = [i for i in ids if world[i].is_capsule]
+    objs = [i for i in ids if not world[i].is_capsule and world[i].can_be_picked]
+    here = world.robot_capsule
+    if caps and not objs:
+        c = display_name(world, caps[0])
+        return f"Try: go to {c}, or ask: how do I get to {c}?"
+    if objs and not caps:
+        o = object_phrase(world, objs[0])
+        return f"Try: pick up {o}, or ask: where is {o}?"
+    if not caps:
+        caps = [c for c in world.capsule_ids if c != here] or list(world.capsule_ids)
+    if not objs:
+        objs = [o.id for o in world.objects if o.can_be_picked and o.id != world.robot]
+    forms = ([f"go to {display_name(world, caps[0])}"] if caps else []) + \
+            ([f"pick up {object_phrase(world, objs[0])}"] if objs else [])
+    if not forms:
+        return "Say 'help' to hear what I can do."
+    return "Try: " + ", or ".join(forms) + "."
 
 
 def _join(*parts: str) -> str:

@@ -3,8 +3,16 @@
 The operator types; the robot answers: it acknowledges declarations, says what
 it will do for a command, flies it in the simulator and reports the outcome,
 explains failures and asks its repair questions, and takes yes/no answers.
+Questions ("where is the drill?", "is columbus connected to the jem?", "how
+do I get to columbus?", "what is in the us lab?") are answered from the world
+model; "don't go to columbus", "thanks", "stop" and requests it cannot do are
+answered in words. None of these moves the robot or changes its world.
+``help`` (or "what can you do?") lists what it can do.
 When standard input is not a terminal it reads one utterance per line, so
-scripts and tests can drive it; ``--json`` prints one JSON object per reply.
+scripts and tests can drive it; ``--json`` prints one JSON object per reply,
+with ``kind`` the utterance's kind (action, declarative, question, negated,
+social, stop, unsupported, concept, unknown; ``answer`` for a yes/no),
+``reply``, ``reply_kind``, ``realizable``, ``success`` and ``path``.
 World changes persist for the session; ``--save-world FILE`` writes the final
 world model (atomically) when the session ends.
 """
@@ -15,7 +23,7 @@ import argparse
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("chat", help="talk to the robot: commands, declarations, repair questions",
+    p = sub.add_parser("chat", help="talk to the robot: commands, declarations, questions, repair questions",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--model", required=True, help="model directory written by `dcg train`")
     p.add_argument("--world", required=True, help="world YAML file or name in configs/worlds")
@@ -49,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
 
     if interactive:
         print(f"Astrobee in {world.robot_capsule or 'an unknown place'} ({world.name}). "
-              "Type a command or a fact; Ctrl-D to end.")
+              "Type a command, a fact or a question ('help' for what I can do); Ctrl-D to end.")
     try:
         while True:
             if interactive:

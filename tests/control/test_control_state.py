@@ -349,7 +349,7 @@ def test_nothing_grounded_or_no_command_or_fact(paper_full):
     r = sc.handle(FakeGrounding((), "unknown", reason="no phrase grounded"))
     assert r.kind == NOT_UNDERSTOOD and "no phrase grounded" in r.text
     r = sc.handle(G("object(drill)"))
-    assert r.kind == NOT_UNDERSTOOD and "neither a command nor a fact" in r.text
+    assert r.kind == NOT_UNDERSTOOD and "I understood 'the drill' but not what to do with it." in r.text
     r = sc.handle(G("action(navigate,harmony)", "action(navigate,columbus)"))
     assert r.kind == REFUSED and "one command at a time" in r.text
     assert sc.world is paper_full

@@ -43,18 +43,22 @@ examples whose trees are right are kept.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Iterable, Sequence
 
 from .fragment import AnnotationError, annotate, relation_holds
-from .lexicon import COMMAND_VERBS, TYPE_SYNONYMS, pos_of, word_classes
+from .lexicon import COMMAND_VERBS, TYPE_SYNONYMS, is_english_word, pos_of, word_classes
 from .space import CONTAINER_TYPES
 from .symbols import Symbol
 from .text import tokenize, within_one_edit
 from .tree import Phrase, Word
 from .world import World
 
-__all__ = ["annotate_meaning", "chunk_parse", "find_mentions", "Mention"]
+__all__ = ["annotate_meaning", "chunk_parse", "find_mentions", "Mention", "CHUNKER_VERSION"]
+
+#: Bumped whenever the brackets change: a model is trained on one version's trees, and
+#: :class:`train.grounder.Grounder` refuses to parse with another (retrain the model).
+CHUNKER_VERSION = 1
 
 # --- mentions -------------------------------------------------------------------------------
 #: Words that may follow a capsule's name without changing it ("the harmony module").
@@ -108,7 +112,7 @@ class _Names:
             if o.is_capsule:
                 for n in o.all_names():
                     for w in n.split():
-                        if w not in GENERIC_NAME_WORDS and not w.isdigit():
+                        if w not in GENERIC_NAME_WORDS and pos_of(w) != "CD":   # not "the one"
                             self.part.setdefault(w, set()).add(o.id)
 
     def lookup(self, tokens: Sequence[str]) -> set[str]:
@@ -116,7 +120,7 @@ class _Names:
         hit = self.exact.get(key)
         if hit:
             return hit
-        if len(tokens) == 1 and len(key) >= 5:
+        if len(tokens) == 1 and len(key) >= 5 and not is_english_word(tokens[0]):
             found: set[str] = set()
             for name, ids in self.exact.items():
                 if " " not in name and within_one_edit(key, name):
@@ -201,6 +205,12 @@ _LINKERS = frozenset("that which that's thats is sitting located lying floating 
                      "kept stored right just currently sits lies".split())
 #: A linker sequence must not be only a copula: "the camera is in columbus" states a place.
 _COPULAS = frozenset("is sits lies 's are was".split())
+#: Words that state where something is (see ``_Builder._predicates_a_place``).
+PLACE_PREDICATES = frozenset("is are was were 's be been being left put placed moved stowed kept stored "
+                             "found lives sits stays belongs goes relocated transferred stashed isn't "
+                             "there's it's where's".split())
+#: Words that open a negated command.
+NEGATED_IMPERATIVES = frozenset("don't dont do never".split())
 #: Nouns of a spatial relation ("on the left").
 _RELATION_NOUNS = {"left": "left", "right": "right", "front": "front", "back": "back"}
 #: Words and word pairs that take back what was just said.
@@ -256,7 +266,8 @@ class _Builder:
                 if mod is not None:
                     mod_node, rel, landmark, mod_end = mod
                     sel = frozenset(o for o in ids if relation_holds(world, rel, o, landmark))
-                    if sel and self._modifier_wanted(ids, sel, landmark):
+                    relative = mod_node.label == "SBAR"     # "the drill that is in the bag"
+                    if sel and (rel != "inside" or relative or not self._predicates_a_place()):
                         node = _P("NP", _objects(sel), node, mod_node)
                         ids, end = sel, mod_end
                         skip.add(order[idx + 1])
@@ -369,14 +380,12 @@ class _Builder:
     def _is_place(self, ids: frozenset[str]) -> bool:
         return all(self.world[x].is_capsule or self.world[x].type in CONTAINER_TYPES for x in ids)
 
-    def _modifier_wanted(self, ids: frozenset[str], sel: frozenset[str], landmark: str) -> bool:
-        """Attach a true modifier unless it is the place a declaration or question is about."""
-        m = self.meaning
-        if m is None:
-            return True
-        if m.cls in ("located", "ask_located") and m.args[1] == landmark:
-            return False
-        return True
+    def _predicates_a_place(self) -> bool:
+        """Whether the utterance has a word that says where something is ("is", "left",
+        "moved"...): then "the wrench in I-Hab" may be the fact itself, not a description,
+        so an inside-PP stays a sibling of the object. Decided from the words alone, so
+        parsing and annotation bracket alike."""
+        return any(w in PLACE_PREDICATES for w in self.t)
 
     def _modifier(self, end: int, chunks: dict[int, tuple[int, Phrase, Mention]], nxt: int
                   ) -> tuple[Phrase, str, str, int] | None:
@@ -442,6 +451,8 @@ class _Builder:
         if first is not None and kids and kids[0] is first or (first is not None and not has_np):
             if first.pos in ("WRB", "WP", "WDT"):
                 return "SBARQ"
+            if first.text in NEGATED_IMPERATIVES:
+                return "VP"       # "don't go in esprit" commands (not to), it does not ask
             if first.pos in ("MD", "VBZ", "VBP", "VBD") and first.text not in ("let's", "there's"):
                 return "SQ"
             if first.pos == "VB":
@@ -459,31 +470,12 @@ class _Builder:
 def chunk_parse(utterance: str, world: World) -> Phrase:
     """The phrase tree of ``utterance`` in ``world``, without groundings.
 
-    The fragment's bracketing where it covers the utterance, else the chunks;
-    never raises for non-empty text (an empty utterance is an AnnotationError).
+    The fragment's bracketing where it covers the utterance, else the chunks.
+    Never raises for non-empty text (an empty utterance is an AnnotationError).
+    (One phrase per sentence was tried and measured worse on free_dev and the
+    written dev examples: 0.778 vs 0.844 of commands right.)
     """
-    tokens = tokenize(utterance)
-    if not tokens:
-        raise AnnotationError("empty utterance")
-    tree = _fragment_tree(utterance, world)
-    if tree is not None:
-        return tree.strip()
-    return _Builder(tokens, world, None, _asks(utterance)).build().strip()
-
-
-def _asks(utterance: str) -> bool:
-    return utterance.rstrip().endswith("?")
-
-
-def _fragment_tree(utterance: str, world: World) -> Phrase | None:
-    """The fragment's tree, unless a question mark turns its statement into a question."""
-    try:
-        tree = annotate(utterance, world)
-    except AnnotationError:
-        return None
-    if _asks(utterance) and tree.label not in ("SQ", "SBARQ"):
-        return None
-    return tree
+    return _bracket(utterance, world, None, grounded=False).strip()
 
 
 def annotate_meaning(utterance: str, world: World, meaning: Symbol | None) -> Phrase:
@@ -492,11 +484,43 @@ def annotate_meaning(utterance: str, world: World, meaning: Symbol | None) -> Ph
     Raises :class:`~dcg.fragment.AnnotationError` when a mention the
     meaning needs is missing or does not pick out exactly its object.
     """
+    return _bracket(utterance, world, meaning, grounded=True)
+
+
+def _asks(utterance: str) -> bool:
+    return utterance.rstrip().endswith("?")
+
+
+def _fragment_tree(utterance: str, world: World) -> Phrase | None:
+    """The fragment's tree, unless a question mark turns its statement into a question
+    ("the drill is in the jem?"); a command stays a command ("astrobee, can you go to the jem?")."""
+    try:
+        tree = annotate(utterance, world)
+    except AnnotationError:
+        return None
+    if _asks(utterance) and not _is_command(tree):
+        return None
+    return tree
+
+
+def _is_command(tree: Phrase) -> bool:
+    if tree.label in ("SQ", "SBARQ", "VP"):
+        return True
+    return (tree.label == "S" and len(tree.phrases) == 2 and not tree.words
+            and tree.phrases[1].label in ("SQ", "VP") and tree.phrases[0].label == "NP"
+            and len(tree.phrases[0].tokens()) == 1)      # a vocative before a command
+
+
+def _bracket(utterance: str, world: World, meaning: Symbol | None, grounded: bool) -> Phrase:
+    """One bracketing for parsing (``grounded=False``) and annotation: the same brackets."""
     tokens = tokenize(utterance)
     if not tokens:
         raise AnnotationError("empty utterance")
-    if meaning is not None:
-        tree = _fragment_tree(utterance, world)
-        if tree is not None and tree.groundings == (meaning,):
+    tree = _fragment_tree(utterance, world)
+    if tree is not None:
+        # parsing uses the fragment's brackets whenever they cover the text, so annotation
+        # does too; only the root's grounding comes from the writer's meaning
+        if not grounded or tree.groundings == ((meaning,) if meaning else ()):
             return tree
-    return _Builder(tokens, world, meaning, _asks(utterance)).build()
+        return replace(tree, groundings=() if meaning is None else (meaning,))
+    return _Builder(tokens, world, meaning if grounded else None, _asks(utterance)).build()

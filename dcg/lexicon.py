@@ -106,7 +106,7 @@ WORD_CLASSES: dict[str, frozenset[str]] = {
 
 #: Other words people use for an object type (a type's own name is always known).
 TYPE_SYNONYMS: dict[str, tuple[str, ...]] = {
-    "flashlight": ("torch", "flash light", "light"), "laptop": ("computer", "notebook", "pc"),
+    "flashlight": ("torch", "flash light"), "laptop": ("computer", "notebook", "pc"),
     "camera": ("cam",), "medkit": ("med kit", "first aid kit", "medical kit", "first aid"),
     "first_aid_kit": ("medkit", "med kit", "first aid", "medical kit"),
     "toolbox": ("tool box", "toolkit", "tool kit"), "tablet": ("ipad", "pad"),
@@ -202,3 +202,9 @@ def pos_of(word: str, first: bool = False) -> str:
     if word.endswith("n't"):
         return "RB"
     return "NN"
+
+
+def is_english_word(word: str) -> bool:
+    """Whether the lexicon knows ``word`` (then it is not read as a typo of a name: "right"
+    is not "light", "lap" is not "lab")."""
+    return word in _POS or word in COMMAND_VERBS or bool(word_classes(word))

@@ -34,6 +34,7 @@ import numpy as np
 from scipy import sparse
 
 from dcg.errors import ModelError
+from dcg.lexicon import is_english_word
 from dcg.space import SymbolSpace
 from dcg.text import within_one_edit
 from dcg.tree import Phrase, Word
@@ -103,9 +104,10 @@ def _match_names(seq: Sequence[str], index: Mapping[str, list[tuple[tuple[str, .
     return found
 
 
-def _name_stem(s: str, t: SpaceTables) -> str:
-    """``s``, or the one-word name stem of the world it is a typo of ("hamroni" -> "harmoni")."""
-    if len(s) < 5 or s in t.part_index or s in t.name_index or s in t.type_index:
+def _name_stem(s: str, t: SpaceTables, word: str) -> str:
+    """``s``, or the one-word name stem of the world it is a typo of ("hamroni" -> "harmoni");
+    English words the lexicon knows are never typos ("right" is not "light")."""
+    if len(s) < 5 or s in t.part_index or s in t.name_index or s in t.type_index or is_english_word(word):
         return s
     hit = t.fuzzy.get(s)
     if hit is None:
@@ -275,7 +277,7 @@ class Featurizer:
         """(row, atom) pairs saying the phrase names the row's object (or its type)."""
         if not self.groups["world_names"]:
             return _EMPTY, _EMPTY
-        own = [_name_stem(stem(w.text), t) for w in phrase.words]
+        own = [_name_stem(stem(w.text), t, w.text.lower()) for w in phrase.words]
         if not own:
             return _EMPTY, _EMPTY
         named = _match_names(own, t.name_index)

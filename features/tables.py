@@ -18,7 +18,7 @@ from typing import Iterator, Mapping
 
 import numpy as np
 
-from dcg.lexicon import TYPE_SYNONYMS
+from dcg.lexicon import TYPE_SYNONYMS, pos_of
 from dcg.space import CONTAINER_TYPES, SymbolSpace
 from dcg.symbols import SYMBOL_CLASSES, Symbol
 from dcg.world import World
@@ -219,7 +219,8 @@ def build_tables(space: SymbolSpace, vocab: AtomVocab, groups: Mapping[str, bool
             if seq:
                 name_index.setdefault(seq[0], []).append((seq, i))
                 for s in seq:
-                    if s not in FUNCTION_WORDS and len(seq) > 1:
+                    # a number alone ("the one", "2") names no object in part
+                    if s not in FUNCTION_WORDS and len(seq) > 1 and pos_of(s) != "CD":
                         part_index.setdefault(s, set()).add(i)
         type_index.setdefault(" ".join(stems(o.type)), set()).add(i)
         for synonym in TYPE_SYNONYMS.get(o.type, ()):    # "the torch" is the flashlight

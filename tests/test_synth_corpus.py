@@ -151,3 +151,12 @@ def test_hand_checked_corpus_follows_the_annotator():
             assert annotate_meaning(e.utterance, e.world, meaning).to_string() == e.tree.to_string(), e.id
         else:
             assert sc.annotate(e.utterance, e.world).to_string() == e.tree.to_string(), e.id
+
+
+def test_parsing_brackets_every_corpus_utterance_as_its_tree():
+    """The chunk parser (the grounder's default) meets exactly the trees it was trained on."""
+    from dcg.chunker import chunk_parse
+
+    corpus = load_corpus(CORPUS)
+    for e in corpus.split("train") + corpus.split("dev"):
+        assert chunk_parse(e.utterance, e.world).to_string() == e.tree.strip().to_string(), e.id

@@ -33,7 +33,7 @@ import numpy as np
 from dcg import __version__
 from dcg.corpus import SPACE_BUILDERS
 from dcg.errors import DCGError, ModelError
-from dcg.chunker import chunk_parse
+from dcg.chunker import CHUNKER_VERSION, chunk_parse
 from dcg.inference import Context, beam_search
 from dcg.kinds import Kind, classify_root
 from dcg.model import FactorModel, load_model, save_model
@@ -284,7 +284,8 @@ class Grounder:
                 "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                 "factor_kind": self.model.kind, "n_features": self.featurizer.n_features,
                 "space_builder": self.space_builder,
-                "inference": {"parsing": self.parsing, "min_confidence": self.min_confidence,
+                "inference": {"parsing": self.parsing, "chunker_version": CHUNKER_VERSION,
+                              "min_confidence": self.min_confidence,
                               "beam_width": self.beam_width, "max_contexts": self.max_contexts,
                               "prune_margin": self.prune_margin, "nonempty": self.nonempty},
                 "parser": self.parser is not None,
@@ -335,6 +336,10 @@ class Grounder:
             if doc.get("parser") and (d / PARSER_DIR).is_dir():
                 parser = _load_parser(d / PARSER_DIR)
             inference = doc.get("inference", {})
+            if inference.get("parsing") == "chunk" and inference.get("chunker_version") != CHUNKER_VERSION:
+                raise ModelError(f"{d}: trained on the trees of chunker version "
+                                 f"{inference.get('chunker_version')!r}, this dcg brackets with version "
+                                 f"{CHUNKER_VERSION}; retrain the model (dcg train)")
             return cls(featurizer, model, parser=parser, parsing=str(inference.get("parsing", "pcfg")),
                        min_confidence=float(inference.get("min_confidence", 0.0)),
                        beam_width=int(inference.get("beam_width", 4)),

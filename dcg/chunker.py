@@ -215,7 +215,8 @@ NEGATED_IMPERATIVES = frozenset("don't dont do never".split())
 _RELATION_NOUNS = {"left": "left", "right": "right", "front": "front", "back": "back"}
 #: Words and word pairs that take back what was just said.
 CORRECTION_WORDS = frozenset({"correction", "correcting"})
-CORRECTION_PAIRS = frozenset({("i", "mean"), ("i", "meant"), ("no", "wait"), ("scratch", "that"),
+CORRECTION_PAIRS = frozenset({("i", "mean"), ("i", "meant"), ("no", "wait"), ("wait", "no"),
+                              ("no", "no"), ("uh", "no"), ("oops", "no"), ("er", "no"), ("scratch", "that"),
                               ("make", "that"), ("or", "rather"), ("sorry", "no"), ("no", "sorry"),
                               ("actually", "no"), ("disregard", "that"), ("belay", "that")})
 #: Prepositions before an NP, and whether they ground ``region(inside, X)`` instead of X.
@@ -253,25 +254,23 @@ class _Builder:
                 d -= 1
             chunks[d] = (m.end, self.np(m, d), m)
         order = sorted(chunks)
-        # 2. spatial modifiers (object mentions only): attach when the relation holds
-        merged: dict[int, tuple[int, Phrase, frozenset[str], str]] = {}
-        skip: set[int] = set()
-        for idx, s in enumerate(order):
-            if s in skip:
-                continue
-            end, node, m = chunks[s]
-            ids, kind = m.ids, m.kind
-            if kind == "object" and idx + 1 < len(order):
-                mod = self._modifier(end, chunks, order[idx + 1])
+        # 2. spatial modifiers (object mentions only): attach when the relation holds; right
+        #    to left, so a landmark is modified first ("the screwdriver from the toolbox in destiny")
+        items = [(st, *chunks[st][:2], chunks[st][2].ids, chunks[st][2].kind) for st in order]
+        i = len(items) - 2
+        while i >= 0:
+            st, end, node, ids, kind = items[i]
+            if kind == "object":
+                mod = self._modifier(end, items[i + 1])
                 if mod is not None:
                     mod_node, rel, landmark, mod_end = mod
                     sel = frozenset(o for o in ids if relation_holds(world, rel, o, landmark))
                     relative = mod_node.label == "SBAR"     # "the drill that is in the bag"
                     if sel and (rel != "inside" or relative or not self._predicates_a_place()):
-                        node = _P("NP", _objects(sel), node, mod_node)
-                        ids, end = sel, mod_end
-                        skip.add(order[idx + 1])
-            merged[s] = (end, node, ids, kind)
+                        items[i] = (st, mod_end, _P("NP", _objects(sel), node, mod_node), sel, kind)
+                        del items[i + 1]
+            i -= 1
+        merged = {st: (end, node, ids, kind) for st, end, node, ids, kind in items}
         # 3. coordination: NP and NP (both capsules or both objects)
         starts = sorted(merged)
         coord: dict[int, tuple[int, Phrase, frozenset[str], str]] = {}
@@ -387,10 +386,11 @@ class _Builder:
         parsing and annotation bracket alike."""
         return any(w in PLACE_PREDICATES for w in self.t)
 
-    def _modifier(self, end: int, chunks: dict[int, tuple[int, Phrase, Mention]], nxt: int
+    def _modifier(self, end: int, nxt_item: tuple[int, int, Phrase, frozenset[str], str]
                   ) -> tuple[Phrase, str, str, int] | None:
-        """A spatial PP between an object NP ending at ``end`` and the next NP at ``nxt``."""
+        """A spatial PP between an object NP ending at ``end`` and the next NP ``nxt_item``."""
         t = self.t
+        nxt, lm_end, lm_node, lm_ids, lm_kind = nxt_item
         j = end
         linkers: list[str] = []
         while j < nxt and t[j] in _LINKERS:
@@ -401,10 +401,9 @@ class _Builder:
         for seq, rel in _SPATIAL:
             k = j + len(seq)
             if tuple(t[j:k]) == seq and k == nxt:
-                lm_end, lm_node, lm = chunks[nxt]
-                if len(lm.ids) != 1 or lm.kind == "robot":
+                if len(lm_ids) != 1 or lm_kind == "robot":
                     return None
-                (landmark,) = lm.ids
+                (landmark,) = lm_ids
                 words = [Word("TO" if w == "to" else "JJ" if w in ("next", "close") and len(seq) == 2
                               else "NN" if w in ("left", "right", "front", "top") else
                               "DT" if w == "the" else "IN", w) for w in seq]

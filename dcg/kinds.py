@@ -8,17 +8,17 @@ answered in words and never moves the robot or changes its world:
 =============  ================================================================
 kind           root set
 =============  ================================================================
-action         exactly one ``action(...)``, optionally with declarations, which
-               are applied first ("the drill is in harmony, get it" style
-               utterances; :class:`pipeline.state_controller.StateController`)
-declarative    only ``connected(...)`` / ``located(...)``
+action         exactly one ``action(...)``, optionally with one declaration,
+               which is applied first ("the drill is in harmony, get it"
+               style utterances; :class:`pipeline.state_controller.StateController`)
+declarative    exactly one ``connected(...)`` / ``located(...)``
 question       exactly one ``ask_*(...)`` symbol, nothing executable
 negated        exactly one ``negated(a,o)`` ("don't go to columbus")
 social         ``speech_act(social)``: thanks, greetings, small talk
 stop           ``speech_act(stop)``: stop, abort, hold
 unsupported    ``speech_act(unsupported)``: a request the robot cannot do
 concept        only concept symbols (a noun phrase such as "the drill")
-unknown        empty, several actions, or executable symbols mixed with
+unknown        empty, several actions or facts, or executable symbols mixed with
                questions, negations or speech acts: conflicting readings are
                never acted on
 =============  ================================================================
@@ -73,6 +73,10 @@ def classify_root(root: Sequence[Symbol]) -> tuple[Kind, str | None]:
         return Kind.UNKNOWN, "the utterance reads both as something to do and as " + _texts(talk)
     if len(actions) > 1:
         return Kind.UNKNOWN, "several commands at once: " + _texts(actions)
+    if len(declarations) > 1:
+        # the corpus states one fact at a time; several at once are far more often a
+        # misreading ("the drill in the bag in node 1") than two facts
+        return Kind.UNKNOWN, "several facts at once: " + _texts(declarations)
     if actions:
         return Kind.ACTION, None
     if declarations:

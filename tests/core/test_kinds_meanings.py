@@ -14,7 +14,9 @@ from eval.outcomes import Outcome, outcome_of, rates, OutcomeRecord
 
 def test_classify_root_kinds():
     assert classify_root((s("action(navigate,jem)"),)) == (Kind.ACTION, None)
-    assert classify_root((s("connected(harmony,jem)"), s("located(drill,jem)")))[0] == Kind.DECLARATIVE
+    assert classify_root((s("connected(harmony,jem)"),))[0] == Kind.DECLARATIVE
+    kind, reason = classify_root((s("connected(harmony,jem)"), s("located(drill,jem)")))
+    assert kind == Kind.UNKNOWN and "several facts" in reason
     # a declaration with one command: the controller applies the fact, then plans the command
     assert classify_root((s("action(navigate,jem)"), s("connected(harmony,jem)")))[0] == Kind.ACTION
     assert classify_root((s("ask_where(drill)"),))[0] == Kind.QUESTION

@@ -23,7 +23,7 @@ from __future__ import annotations
 from functools import lru_cache
 from typing import Mapping
 
-from nltk.stem.snowball import SnowballStemmer
+import snowballstemmer
 
 from dcg.errors import ConfigError
 from dcg.lexicon import word_classes
@@ -72,14 +72,16 @@ FUNCTION_WORDS = frozenset({
 
 
 @lru_cache(maxsize=None)
-def _stemmer() -> SnowballStemmer:
-    return SnowballStemmer("english")
+def _stemmer() -> "snowballstemmer.stemmer":
+    # The Snowball project's own English (Porter2) stemmer: the algorithm nltk's
+    # SnowballStemmer ports, without importing nltk (about 1.4 s at start-up).
+    return snowballstemmer.stemmer("english")
 
 
 @lru_cache(maxsize=65536)
 def stem(word: str) -> str:
-    """Snowball stem of a lower-cased word (no downloaded data needed)."""
-    return _stemmer().stem(word.lower())
+    """Snowball (Porter2) stem of a lower-cased word (no downloaded data needed)."""
+    return _stemmer().stemWord(word.lower())
 
 
 def stems(text: str) -> tuple[str, ...]:

@@ -33,7 +33,6 @@ markdown tables (with the machine and versions) and writes
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import os
 import resource
@@ -195,15 +194,6 @@ def md_table(header: list[str], rows: list[list]) -> str:
     return "\n".join(lines)
 
 
-def write_csv(path: Path, rows: list[dict]) -> None:
-    if not rows:
-        return
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(dict.fromkeys(k for r in rows for k in r)))
-        w.writeheader()
-        w.writerows(rows)
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true", help="small sizes, few repeats")
@@ -220,7 +210,7 @@ def main(argv=None) -> int:
         synthetic_worker(args.synthetic_worker, 0)
         return 0
     _quiet_threads()
-    from bench.common import machine_line, results_dir, save_plot, spread
+    from bench.common import machine_line, results_dir, save_plot, spread, write_csv
     from dcg.corpus import load_corpus
     from eval.metrics import Record, root_accuracy, tree_accuracy
     from train.config import load_train_config

@@ -44,7 +44,6 @@ to ``h2sl_cv_<corpus>[.quick].json`` and the folds as CSV to
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import statistics
 import sys
@@ -55,7 +54,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bench.common import machine_line, results_dir  # noqa: E402
+from bench.common import machine_line, results_dir, write_csv  # noqa: E402
 
 H2SL = {
     "example_corpus": {"examples": 34, "complete": 14, "root": 15, "s_per_example": 1.75},
@@ -279,10 +278,7 @@ def main(argv=None) -> int:
     out = Path(args.out) if args.out else results_dir() / f"{stem}.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=1) + "\n")
-    with open(out.with_suffix(".csv"), "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(dict.fromkeys(k for fr in result["folds"] for k in fr)))
-        w.writeheader()
-        w.writerows(result["folds"])
+    write_csv(out.with_suffix(".csv"), result["folds"])
     print()
     print(markdown(args, t, h))
     log(f"wrote {out}")

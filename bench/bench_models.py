@@ -27,7 +27,6 @@ and ``bench_models_latest.csv``.
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import statistics
 import sys
@@ -140,6 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0],
                     help="training seeds (the neural model's initialisation and batch order depend on it)")
     args = ap.parse_args(argv)
+    from bench.common import write_csv
     from dcg.corpus import load_corpus
 
     import train  # noqa: F401  (registers the neural kind)
@@ -167,12 +167,7 @@ def main(argv: list[str] | None = None) -> int:
     fields = list(dict.fromkeys(k for r in rows for k in r))
     name = "bench_models_quick" if args.quick else "bench_models"
     for target in (RESULTS / f"{name}_{stamp}.csv", RESULTS / f"{name}_latest.csv"):
-        tmp = target.with_suffix(".csv.tmp")
-        with open(tmp, "w", newline="", encoding="utf-8") as fh:
-            w = csv.DictWriter(fh, fieldnames=fields)
-            w.writeheader()
-            w.writerows(rows)
-        os.replace(tmp, target)
+        write_csv(target, rows, fields)
     print(f"\nCSV: {RESULTS / f'{name}_{stamp}.csv'}", file=sys.stderr)
     return 0
 

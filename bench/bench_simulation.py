@@ -23,7 +23,6 @@ committed copy in ``bench/results/sim_paper_run/``; quick runs leave it alone).
 from __future__ import annotations
 
 import argparse
-import csv
 import statistics
 import sys
 import time
@@ -32,7 +31,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bench.common import machine_line, results_dir, save_bars  # noqa: E402
+from bench.common import machine_line, results_dir, save_bars, write_csv  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results"
 PAPER_RUNS_S = (204.088, 204.312)   # seed paper, Sec. 5: full knowledge and declarative-knowledge runs
@@ -110,12 +109,7 @@ def main(argv: list[str] | None = None) -> int:
     stamp = time.strftime("%Y%m%d-%H%M%S")
     name = "bench_simulation_quick" if args.quick else "bench_simulation"
     for target in (out_dir / f"{name}_{stamp}.csv", out_dir / f"{name}_latest.csv"):
-        tmp = target.with_suffix(".csv.tmp")
-        with open(tmp, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
-        tmp.replace(target)
+        write_csv(target, rows, list(rows[0]))
     print("\nSpeed factor = sim time / median wall time of the whole mission (executive, controller, simulator,"
           " 62.5 Hz sampling, keep-in check); the machine load inflates wall times, CPU time is our process only.")
     print("\n" + machine_line())

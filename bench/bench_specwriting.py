@@ -29,7 +29,6 @@ are not synthesised (reported as ``skipped``); spec writing is always timed.
 from __future__ import annotations
 
 import argparse
-import csv
 import statistics
 import sys
 import time
@@ -38,9 +37,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bench.common import machine_line, results_dir, save_plot  # noqa: E402
+from bench.common import machine_line, results_dir, save_plot, write_csv  # noqa: E402
 from dcg.symbols import Symbol  # noqa: E402
-from pipeline.repair import ranked_repairs, reachable  # noqa: E402
+from pipeline.repair import ranked_repairs  # noqa: E402
 from pipeline.specwriter import BINARY, ONE_HOT, Goal, random_station, write_spec  # noqa: E402
 
 DEFAULT_SIZES = (3, 5, 10, 20, 30, 50, 100, 200)
@@ -93,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
         stations = []
         for seed in range(args.seeds):
             world = random_station(n, seed)
-            target = reachable(world, "c0")[-1]
+            target = world.reachable_from("c0")[-1]
             stations.append((seed, world, Goal.from_symbol(Symbol.make("action", "navigate", target), world)))
         # repair search: cut the hatch into the target (same for both encodings)
         repair_ms = []
@@ -102,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
                 continue
             cut = next((a, b) for a, b in sorted(world.connections) if goal.target in (a, b))
             broken = world.without_connection(*cut)
-            if goal.target in reachable(broken, "c0"):
+            if goal.target in broken.reachable_from("c0"):
                 continue
             t0 = time.perf_counter()
             next(iter(ranked_repairs(broken, goal, limit=1)), None)
@@ -185,15 +184,9 @@ def main(argv: list[str] | None = None) -> int:
               logx=True, logy=True)
     stamp = time.strftime("%Y%m%d-%H%M%S")
     summary = args.out / f"specwriting_{stamp}.csv"
-    with summary.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    with (args.out / f"specwriting_{stamp}_raw.csv").open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=["capsules", "seed", "encoding", "measure", "value"])
-        w.writeheader()
-        w.writerows(raw)
-    (args.out / "specwriting_latest.csv").write_text(summary.read_text())
+    for target in (summary, args.out / "specwriting_latest.csv"):
+        write_csv(target, rows, list(rows[0]))
+    write_csv(args.out / f"specwriting_{stamp}_raw.csv", raw, ["capsules", "seed", "encoding", "measure", "value"])
     print(f"\nwrote {summary} (and _raw.csv, specwriting_latest.csv, specwriting{suffix}.png)")
     return 0
 

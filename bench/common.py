@@ -1,4 +1,4 @@
-"""Helpers shared by the benchmark scripts: output folder, machine description, plots.
+"""Helpers shared by the benchmark scripts: output folder, machine description, CSV, plots.
 
 Every ``bench/bench_<stage>.py`` writes its CSV and plots into :func:`results_dir`:
 ``bench/results/`` by default, or the folder named by the ``DCG_BENCH_OUT``
@@ -8,10 +8,15 @@ quick-mode test uses it to keep the working tree clean).
 
 from __future__ import annotations
 
+import csv
+import io
 import os
 import platform
 import statistics
 from pathlib import Path
+from typing import Iterable, Mapping, Sequence
+
+from dcg.world import atomic_write_text
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_RESULTS = HERE / "results"
@@ -25,6 +30,21 @@ def results_dir() -> Path:
     out = Path(os.environ.get(OUT_ENV) or DEFAULT_RESULTS)
     out.mkdir(parents=True, exist_ok=True)
     return out
+
+
+def write_csv(path: Path, rows: Sequence[Mapping], fieldnames: Iterable[str] | None = None) -> Path | None:
+    """Write ``rows`` as CSV, atomically (:func:`dcg.world.atomic_write_text`); nothing if no rows.
+
+    Columns: ``fieldnames``, or every key of the rows in the order they first appear.
+    """
+    if not rows:
+        return None
+    fields = list(fieldnames) if fieldnames is not None else list(dict.fromkeys(k for r in rows for k in r))
+    buf = io.StringIO(newline="")
+    w = csv.DictWriter(buf, fieldnames=fields)
+    w.writeheader()
+    w.writerows(rows)
+    return atomic_write_text(path, buf.getvalue())
 
 
 def machine_description() -> str:

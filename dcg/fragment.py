@@ -3,10 +3,11 @@
 :func:`annotate` turns an utterance of the corpus's controlled fragment and a
 world into a grounded phrase tree that follows the annotation conventions of
 ``data/corpus/README.md`` (and reproduces the paper's 14 examples exactly).
-Spatial groundings are computed from the world's geometry
-(:func:`relation_holds`), so they are true by construction. The authoring
-scripts use it to bracket utterances whose meaning was written separately;
-:mod:`dcg.chunker` falls back on chunking for everything outside the fragment
+Spatial groundings are computed from the world's geometry by
+:func:`dcg.spatial.relation_holds` (the spatial words' one definition, whose
+names are importable from here too), so they are true by construction. The
+authoring scripts use it to bracket utterances whose meaning was written
+separately; :mod:`dcg.chunker` falls back on chunking for everything outside the fragment
 and uses :func:`annotate` first, so the fragment keeps one convention.
 """
 
@@ -15,10 +16,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Iterable
 
-import numpy as np
-
 from .errors import DCGError
 from .space import CONTAINER_TYPES
+from .spatial import (DIRECTIONAL_MAX_DISTANCE, DIRECTIONAL_MIN, DOMINANCE, NEAR_ADJ, NEAR_DISTANCE,
+                      SIMPLE_SPATIAL, relation_holds)
 from .symbols import Symbol
 from .text import tokenize
 from .tree import Phrase, Word
@@ -26,78 +27,12 @@ from .world import World
 
 __all__ = [
     "AnnotationError", "annotate", "relation_holds", "NAV_VERBS", "PICK_VERBS", "NEAR_DISTANCE",
-    "DIRECTIONAL_MIN", "DOMINANCE", "DIRECTIONAL_MAX_DISTANCE",
+    "DIRECTIONAL_MIN", "DOMINANCE", "DIRECTIONAL_MAX_DISTANCE", "SIMPLE_SPATIAL", "NEAR_ADJ",
 ]
 
 
 class AnnotationError(DCGError):
     """An utterance outside the controlled fragment, or one that does not ground uniquely."""
-
-
-# --- geometry ---------------------------------------------------------------------------
-#: "near" / "next to" / "beside": centres at most this far apart (metres).
-NEAR_DISTANCE = 1.0
-#: left/right/front/back/above/below: the offset along the relation's axis must be at
-#: least DIRECTIONAL_MIN, at least DOMINANCE times each of the other two components
-#: (a diagonal neighbour is neither), and the objects at most DIRECTIONAL_MAX_DISTANCE
-#: apart ("to the left of the laptop" means close by).
-DIRECTIONAL_MIN = 0.15
-DOMINANCE = 1.5
-DIRECTIONAL_MAX_DISTANCE = 2.5
-#: relation -> (axis in the world's (front, left, up) frame, sign)
-_DIRECTIONS = {"front": (0, 1), "back": (0, -1), "left": (1, 1), "right": (1, -1),
-               "above": (2, 1), "below": (2, -1)}
-
-
-def _frame_positions(world: World) -> dict[str, np.ndarray]:
-    cache = getattr(world, "_synth_positions", None)
-    if cache is None:
-        pos, known = world.positions()
-        cache = {o.id: pos[i] for i, o in enumerate(world.objects) if known[i]}
-        object.__setattr__(world, "_synth_positions", cache)
-    return cache
-
-
-def _is_within(world: World, obj: str, place: str) -> bool:
-    """Whether ``obj`` is (transitively) inside ``place`` according to the world's ``in`` facts."""
-    cur = world[obj].inside
-    seen = set()
-    while cur is not None and cur not in seen:
-        if cur == place:
-            return True
-        seen.add(cur)
-        cur = world[cur].inside
-    return False
-
-
-def relation_holds(world: World, relation: str, obj: str, landmark: str) -> bool:
-    """Whether ``obj`` stands in ``relation`` to ``landmark`` in ``world``.
-
-    ``inside``: the world's containment (``in``, followed through containers);
-    ``near``: centres within :data:`NEAR_DISTANCE`; directions: the offset, in
-    the world's (front, left, up) frame, points mostly along the relation's
-    axis (see :data:`DIRECTIONAL_MIN`, :data:`DIRECTIONAL_MAX_DISTANCE`);
-    ``connected``: a hatch joins the two capsules. Unknown positions make
-    spatial relations false.
-    """
-    if obj == landmark:
-        return False
-    if relation == "inside":
-        return _is_within(world, obj, landmark)
-    if relation == "connected":
-        return world.is_connected(obj, landmark)
-    pos = _frame_positions(world)
-    if obj not in pos or landmark not in pos:
-        return False
-    d = pos[obj] - pos[landmark]
-    dist = float(np.linalg.norm(d))
-    if relation == "near":
-        return dist <= NEAR_DISTANCE
-    axis, sign = _DIRECTIONS[relation]
-    comp = sign * d[axis]
-    other = max(abs(d[k]) for k in range(3) if k != axis)
-    return bool(comp >= DIRECTIONAL_MIN and comp >= DOMINANCE * other
-                and dist <= DIRECTIONAL_MAX_DISTANCE)
 
 
 # --- lexicon ----------------------------------------------------------------------------
@@ -121,12 +56,6 @@ CONN_VBN = ("connected", "attached", "joined", "linked")
 CONN_VBZ = ("connects", "leads", "attaches")
 #: Participles of location declarations: "X is located/stored/kept in Y".
 LOC_VBN = ("located", "stored", "kept")
-#: Single-word prepositions that carry their relation: (word, relation).
-SIMPLE_SPATIAL = {"behind": "back", "above": "above", "below": "below", "under": "below",
-                  "beneath": "below", "underneath": "below", "near": "near", "beside": "near",
-                  "in": "inside", "inside": "inside", "within": "inside"}
-#: "next to" / "close to": (JJ next) (PP to NP).
-NEAR_ADJ = ("next", "close")
 
 
 def _sym(cls: str, *args: str) -> Symbol:

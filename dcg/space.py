@@ -11,7 +11,8 @@ from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any, Iterable, Iterator
 
-from .symbols import SPATIAL_RELATIONS, SPEECH_ACTS, Symbol
+from .spatial import SPATIAL_RELATIONS
+from .symbols import SPEECH_ACTS, Symbol
 from .world import World
 
 #: Object types that can hold other objects ("the screwdriver is in the toolbox").

@@ -23,15 +23,10 @@ from functools import cached_property
 from typing import Iterable, Union
 
 from .errors import SymbolSyntaxError
+from .spatial import SPATIAL_RELATIONS  # noqa: F401  (the paper's S, defined with the spatial words)
 
 Value = Union[str, "Symbol"]
 
-#: Spatial relations (the paper's S). ``connected`` is the paper's relation of
-#: capsules joined by a hatch: "is connected to the columbus capsule" grounds to
-#: ``region(connected,columbus)``, which the sentence turns into a declaration.
-SPATIAL_RELATIONS: tuple[str, ...] = (
-    "left", "right", "front", "back", "above", "below", "near", "inside", "connected",
-)
 ACTIONS: tuple[str, ...] = ("navigate", "pickup")
 
 DECLARATIVE = "declarative"

@@ -14,7 +14,8 @@ A world is read from YAML::
       - [jem, harmony]
 
 Worlds are immutable: declarations produce a new world with
-:meth:`World.with_connection` or :meth:`World.with_location`.
+:meth:`World.with_connection` or :meth:`World.with_location`; a flown mission
+moves the robot with :meth:`World.with_location` and :meth:`World.with_position`.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from typing import Any, Iterable, Iterator, Mapping
 import numpy as np
 import yaml
 
+from . import graph
 from .config import read_yaml
 from .errors import WorldError
 
@@ -150,6 +152,18 @@ class World:
     def is_connected(self, a: str, b: str) -> bool:
         return _pair(a, b) in self.connections
 
+    def adjacency(self) -> dict[str, list[str]]:
+        """Capsule -> its connected capsules (sorted): the graph :mod:`dcg.graph` searches."""
+        return graph.adjacency(self.connections, self.capsule_ids)
+
+    def reachable_from(self, capsule: str) -> tuple[str, ...]:
+        """Capsules reachable from ``capsule`` over known connections, in breadth-first order."""
+        return graph.reachable(self.adjacency(), capsule)
+
+    def route(self, start: str, goal: str) -> tuple[str, ...]:
+        """A fewest-hatch route over known connections (``(start,)`` if the same, ``()`` if none)."""
+        return graph.route(self.adjacency(), start, goal)
+
     def positions(self) -> tuple[np.ndarray, np.ndarray]:
         """(N x 3 array of positions in the (front, left, up) frame, N-bool mask of known)."""
         pos = np.zeros((len(self.objects), 3))
@@ -189,6 +203,15 @@ class World:
                 raise WorldError(f"{object_id!r} cannot be inside {place!r}: {place!r} is inside {object_id!r}")
             cur = self[cur].inside
         objs = tuple(replace(o, inside=place) if o.id == object_id else o for o in self.objects)
+        return replace(self, objects=objs)
+
+    def with_position(self, object_id: str, position: Iterable[float] | None) -> "World":
+        """The world with ``object_id`` at ``position`` (None: position unknown)."""
+        if object_id not in self:
+            raise WorldError(f"world {self.name!r} has no object {object_id!r}")
+        pos = None if position is None else _vec3(
+            self.name, f"{object_id}.position", [v.item() if hasattr(v, "item") else v for v in position])
+        objs = tuple(replace(o, position=pos) if o.id == object_id else o for o in self.objects)
         return replace(self, objects=objs)
 
     def with_object(self, obj: WorldObject) -> "World":

@@ -7,8 +7,9 @@ function. Every function only *reads* the :class:`~dcg.world.World`: an
 answer never changes the world model or moves the robot.
 
 Names come from :mod:`pipeline.specwriter` (:func:`display_name`,
-:func:`object_phrase`, :func:`list_phrase`), the capsule graph from
-:mod:`pipeline.repair` (:func:`adjacency`, :func:`oriented`)::
+:func:`object_phrase`, :func:`list_phrase`), routes from
+:meth:`dcg.world.World.route` (:mod:`dcg.graph`), pair order from
+:func:`pipeline.repair.oriented`::
 
     >>> where(world, "screwdriver")
     'The screwdriver is in the toolbox, in the US Lab.'
@@ -18,14 +19,13 @@ Names come from :mod:`pipeline.specwriter` (:func:`display_name`,
 
 from __future__ import annotations
 
-from collections import deque
 from typing import Callable, Sequence
 
 from dcg.space import is_container
 from dcg.symbols import Symbol
 from dcg.world import World
 
-from .repair import adjacency, oriented
+from .repair import oriented
 from .specwriter import display_name, list_phrase, object_phrase
 
 #: How many modules and objects :func:`capabilities` names as examples.
@@ -90,39 +90,6 @@ def _chain_words(world: World, chain: Sequence[str]) -> str:
 
 def _subject(world: World, object_id: str) -> str:
     return "I" if object_id == world.robot else object_phrase(world, object_id)
-
-
-# ---------------------------------------------------------------------------
-# Graph
-# ---------------------------------------------------------------------------
-
-def shortest_route(world: World, start: str, goal: str) -> tuple[str, ...]:
-    """The fewest-hatch route from ``start`` to ``goal`` over known connections; ``()`` if none.
-
-    Breadth-first over :func:`pipeline.repair.adjacency` (neighbours in sorted
-    order, so ties break the same way every time); ``(start,)`` when
-    ``start == goal``.
-    """
-    if start == goal:
-        return (start,)
-    adj = adjacency(world)
-    if start not in adj or goal not in adj:
-        return ()
-    parent: dict[str, str | None] = {start: None}
-    queue = deque([start])
-    while queue:
-        c = queue.popleft()
-        for d in adj[c]:
-            if d in parent:
-                continue
-            parent[d] = c
-            if d == goal:
-                path = [d]
-                while parent[path[-1]] is not None:
-                    path.append(parent[path[-1]])   # type: ignore[arg-type]
-                return tuple(reversed(path))
-            queue.append(d)
-    return ()
 
 
 def _route_words(world: World, path: Sequence[str]) -> str:
@@ -193,7 +160,7 @@ def connected(world: World, a: str, b: str) -> str:
     if world.is_connected(a, b):
         return f"Yes: {na} and {nb} are connected by a hatch."
     text = f"Not as far as I know: I know of no hatch between {na} and {nb}."
-    path = shortest_route(world, a, b)
+    path = world.route(a, b)
     if path:
         via = list_phrase([display_name(world, c) for c in path[1:-1]])
         text += f" You can get from one to the other through {via}."
@@ -257,7 +224,7 @@ def route(world: World, capsule: str) -> str:
         return prefix + f"I don't know which module I am in, so I cannot say how to get to {name}."
     if here == target:
         return prefix + f"I am already in {place_phrase(world, target)}."
-    path = shortest_route(world, here, target)
+    path = world.route(here, target)
     if not path:
         return prefix + (f"I know no way from {place_phrase(world, here)} to {name}: none of the "
                          f"connections I know leads there.")

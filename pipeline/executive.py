@@ -31,8 +31,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping, Protocol, Sequence, Union, runtime_checkable
 
+from dcg.world import atomic_write_bytes
 from pipeline.sim.geometry import Station
-from pipeline.sim.output import station_plot_png, trajectory_csv, write_atomic, write_json
+from pipeline.sim.output import station_plot_png, trajectory_csv, write_json
 from pipeline.sim.sensors import SensorReading
 from pipeline.sim.simulator import KeepInViolation, MoveOutcome, RobotState, Simulator, Trajectory
 
@@ -185,13 +186,13 @@ class MissionResult:
         """
         out = Path(directory)
         files = {
-            "trajectory": write_atomic(out / "trajectory.csv", trajectory_csv(self.trajectory)),
+            "trajectory": atomic_write_bytes(out / "trajectory.csv", trajectory_csv(self.trajectory)),
             "summary": write_json(out / "summary.json", self.summary()),
         }
         if self.station is not None:
             verdict = "reached" if self.success else f"failed: {self.failure_reason}"
             title = f"{' -> '.join(self.path)} ({self.sim_time_s:.1f} s, {verdict})"
-            files["plot"] = write_atomic(out / "path.png", station_plot_png(self.station, self.trajectory, title))
+            files["plot"] = atomic_write_bytes(out / "path.png", station_plot_png(self.station, self.trajectory, title))
         _log_to_active_mlflow_run(self, files)
         return files
 

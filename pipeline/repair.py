@@ -37,12 +37,12 @@ from __future__ import annotations
 import functools
 import heapq
 import itertools
-from collections import deque
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
+from dcg.graph import reachable
 from dcg.symbols import Symbol
 from dcg.world import World
 
@@ -61,30 +61,6 @@ UNKNOWN_LENGTH = 1.0e6
 # ---------------------------------------------------------------------------
 # Graph helpers
 # ---------------------------------------------------------------------------
-
-def adjacency(world: World) -> dict[str, list[str]]:
-    adj: dict[str, list[str]] = {c: [] for c in world.capsule_ids}
-    for a, b in sorted(world.connections):
-        adj[a].append(b)
-        adj[b].append(a)
-    return adj
-
-
-def reachable(world: World, start: str, adj: dict[str, list[str]] | None = None) -> tuple[str, ...]:
-    """Capsules reachable from ``start`` over known connections, in BFS order."""
-    adj = adj or adjacency(world)
-    seen = {start}
-    order = [start]
-    queue = deque([start])
-    while queue:
-        c = queue.popleft()
-        for d in adj[c]:
-            if d not in seen:
-                seen.add(d)
-                order.append(d)
-                queue.append(d)
-    return tuple(order)
-
 
 def outermost_unplaced(world: World, object_id: str) -> str | None:
     """The container chain's top object whose place is unknown (None if the capsule is known)."""
@@ -235,10 +211,10 @@ def diagnose(world: World, goal: Goal, *, spec=None, result=None) -> Diagnosis:
     if start is None:
         return Diagnosis("unrealizable", f"I cannot {what}: I don't know which capsule I am in.",
                          target=target, losing_states=lose)
-    adj = adjacency(world)
-    reach = reachable(world, start, adj)
+    adj = world.adjacency()
+    reach = reachable(adj, start)
     if target not in reach:
-        comp = reachable(world, target, adj)
+        comp = reachable(adj, target)
         why = _no_path_text(world, reach, target, comp)
         if goal.action == NAVIGATE:
             text = f"I cannot reach {display_name(world, target)}: {why}."
@@ -421,7 +397,7 @@ def oriented(world: World, a: str, b: str) -> tuple[str, str]:
     start = world.robot_capsule
     if start is None:
         return a, b
-    order = {c: i for i, c in enumerate(reachable(world, start))}
+    order = {c: i for i, c in enumerate(world.reachable_from(start))}
     inf = len(order) + 1
     if order.get(b, inf) < order.get(a, inf):
         return b, a

@@ -24,7 +24,9 @@ import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
+
+import numpy as np
 
 from dcg.kinds import Kind
 from dcg.symbols import Symbol
@@ -40,6 +42,8 @@ _YES = {"yes", "y", "yeah", "yep", "yes it is", "correct", "affirmative", "it is
         "yes they are", "they are", "sure"}
 _NO = {"no", "n", "nope", "no it is not", "no it isn't", "negative", "it is not", "false", "wrong",
        "no they are not", "not"}
+#: The world and the station share coordinates when they agree on a capsule's centre to this (m).
+_SAME_FRAME_M = 0.05
 
 
 #: Typed without the grounder: the capabilities answer (``ask_capabilities()``).
@@ -185,6 +189,17 @@ class Session:
         return Simulator(station, mode=self.simulation.flight_mode, faults=self.simulation.faults,
                          start_position=start, docked=None if start is None else False, objects=objects)
 
+    def _world_position(self, station: Station, capsule: str,
+                        position: Sequence[float]) -> tuple[float, ...] | None:
+        """The simulated ``position`` in the world's coordinates, when the world and the station
+        agree on where ``capsule`` is (the shipped worlds do); else None (the capsule's position)."""
+        here = self.world[capsule].position
+        if here is None or capsule not in station.capsules:
+            return None
+        if float(np.linalg.norm(np.asarray(here) - station.centre(capsule))) > _SAME_FRAME_M:
+            return None
+        return tuple(round(float(v), 4) for v in position)
+
     def _fly(self, reply: Any, turn: Turn) -> None:
         if not self.simulation.enabled:
             return
@@ -203,11 +218,16 @@ class Session:
         turn.timings["flight_sim_s"] = round(result.sim_time_s, 3)
         turn.timings["mission_wall_ms"] = round(result.wall_time_s * 1000.0, 3)
         final = result.final_state.capsule
-        if final is not None and final in self.world and final != self.world.robot_capsule:
-            self.controller.robot_moved(final)
+        if final is not None and final in self.world and (final != self.world.robot_capsule
+                                                         or len(result.path) > 1):
+            # the robot is where it stopped: its capsule and, in the world's coordinates, its position
+            self.controller.robot_moved(final, self._world_position(sim.station, final,
+                                                                    result.final_state.position))
         for obj in sorted(result.final_state.holding):
             if obj in self.world and self.world[obj].inside != self.world.robot:
                 self.controller.set_world(self.world.with_location(obj, self.world.robot))
+            if obj in self.world:   # what the robot holds is where the robot is
+                self.controller.set_world(self.world.with_position(obj, self.world[self.world.robot].position))
         names = " → ".join(display_name(self.world, c) for c in result.path)
         if result.success:
             turn.reply += f" Done: I flew {names} in {result.sim_time_s:.0f} s."

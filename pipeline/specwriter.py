@@ -967,36 +967,24 @@ def random_station(n: int, seed: int = 0, *, spacing: float = 6.5, extra_edges: 
                    objects: int = 2) -> World:
     """A random connected station of ``n`` capsules on a jittered 3-D lattice.
 
-    Grown as a random tree (each new module docks at a free lattice port of a
-    random module; that hatch is a connection), plus ``extra_edges * n``
-    connections between other lattice-adjacent modules. The robot is in
-    capsule ``c0``; ``objects`` tools are placed in random capsules.
+    The layout is :func:`dcg.layout.grow_docked` (each new module docks at a
+    free lattice port of a random module; that hatch is a connection), plus
+    ``extra_edges * n`` connections between other lattice-adjacent modules.
+    The robot is in capsule ``c0``; ``objects`` tools are placed in random
+    capsules.
     """
     import numpy as np
+    from dcg.layout import grow_docked, numpy_draw
     from dcg.world import WorldObject, validate_world
 
     rng = np.random.default_rng(seed)
-    dirs = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
-    cells = [(0, 0, 0)]
-    at = {(0, 0, 0): 0}
-    edges: set[tuple[int, int]] = set()
-    while len(cells) < n:
-        i = int(rng.integers(len(cells)))
-        d = dirs[int(rng.integers(6))]
-        c = tuple(a + b for a, b in zip(cells[i], d))
-        if c in at:
-            continue
-        at[c] = len(cells)
-        cells.append(c)
-        edges.add((i, at[c]))
-    adjacent = [(at[c], at[tuple(a + b for a, b in zip(c, d))]) for c in cells for d in dirs[::2]
-                if tuple(a + b for a, b in zip(c, d)) in at]
-    spare = [e for e in adjacent if e not in edges and e[::-1] not in edges]
+    layout = grow_docked(n, numpy_draw(rng))
+    edges: set[tuple[int, int]] = set(layout.tree)
+    spare = layout.cycle_candidates()
     rng.shuffle(spare)
-    for e in spare[: int(round(extra_edges * n))]:
-        edges.add(tuple(e))
+    edges.update(spare[: int(round(extra_edges * n))])
     objs = []
-    for k, c in enumerate(cells):
+    for k, c in enumerate(layout.cells):
         pos = tuple(float(v * spacing + rng.normal(0, 0.3)) for v in c)
         objs.append(WorldObject(id=f"c{k}", type="capsule", names=(f"module {k}",), position=pos))
     objs.append(WorldObject(id="astrobee", type="robot", names=("astrobee",), inside="c0",

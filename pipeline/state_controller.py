@@ -249,9 +249,13 @@ class StateController:
         """Replace the world model (e.g. the executive moved the robot)."""
         self._world = world
 
-    def robot_moved(self, capsule: str) -> None:
-        """The robot is now in ``capsule`` (from the executive)."""
-        self._world = self._world.with_location(self._world.robot, capsule)
+    def robot_moved(self, capsule: str, position: Sequence[float] | None = None) -> None:
+        """The robot is now in ``capsule`` (from the executive), at ``position`` (in the world's
+        coordinates) or, when that is not known, at the capsule's own position."""
+        world, robot = self._world, self._world.robot
+        if world[robot].inside != capsule:
+            world = world.with_location(robot, capsule)
+        self._world = world.with_position(robot, position if position is not None else world[capsule].position)
 
     # --- the loop -----------------------------------------------------------------------
     def handle(self, grounding: Any) -> Reply:

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import json
 import time
-from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
@@ -35,6 +34,8 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from dcg.config import validate
+from dcg.graph import adjacency, reachable
+from dcg.layout import grow_frontier, numpy_draw
 from dcg.symbols import Symbol
 from dcg.text import tokenize
 from dcg.world import World, atomic_write_text, world_from_dict
@@ -110,42 +111,23 @@ class GeneratedStation:
 
 
 def generate_station(rng: np.random.Generator, n: int, cycle_fraction: float) -> GeneratedStation:
-    """A random connected layout of ``n`` modules on a grid: spanning tree plus cycle edges."""
+    """A random connected layout of ``n`` modules on a grid: spanning tree plus cycle edges.
+
+    The tree is :func:`dcg.layout.grow_frontier` (randomised Prim's growth on
+    a grid of side ``ceil(sqrt(n)) + 1``); ``cycle_fraction`` of the other
+    grid-adjacent pairs become hatches too.
+    """
     side = int(np.ceil(np.sqrt(n))) + 1
-    start = (int(rng.integers(side)), int(rng.integers(side)))
-    cells = [start]
-    taken = {start}
-    edges: list[tuple[tuple[int, int], tuple[int, int]]] = []
-    while len(cells) < n:   # randomised Prim's growth on the grid
-        frontier = [(c, (c[0] + dx, c[1] + dy)) for c in cells for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1))
-                    if 0 <= c[0] + dx < side and 0 <= c[1] + dy < side and (c[0] + dx, c[1] + dy) not in taken]
-        parent, cell = frontier[int(rng.integers(len(frontier)))]
-        taken.add(cell)
-        cells.append(cell)
-        edges.append((parent, cell))
-    tree = {frozenset(e) for e in edges}
-    extra = [frozenset((a, b)) for i, a in enumerate(cells) for b in cells[i + 1:]
-             if abs(a[0] - b[0]) + abs(a[1] - b[1]) == 1 and frozenset((a, b)) not in tree]
+    layout = grow_frontier(n, numpy_draw(rng), side)
+    cells = layout.cells
+    tree = {frozenset((cells[a], cells[b])) for a, b in layout.tree}
+    extra = [frozenset((cells[i], cells[j])) for i, j in sorted(tuple(sorted(p)) for p in layout.cycle_candidates())]
     k = int(round(cycle_fraction * len(extra)))
     chosen = [extra[i] for i in rng.permutation(len(extra))[:k]] if extra else []
     names = tuple(str(x) for x in rng.choice(MODULE_NAMES, size=n, replace=False))
     index = {c: names[i] for i, c in enumerate(cells)}
     true_edges = frozenset(tuple(sorted(index[c] for c in e)) for e in list(tree) + chosen)
-    return GeneratedStation(names, tuple(cells), true_edges)  # type: ignore[arg-type]
-
-
-def reachable(start: str, edges: frozenset[tuple[str, str]] | set[tuple[str, str]]) -> set[str]:
-    adj: dict[str, list[str]] = {}
-    for a, b in edges:
-        adj.setdefault(a, []).append(b)
-        adj.setdefault(b, []).append(a)
-    seen, todo = {start}, deque([start])
-    while todo:
-        for nxt in adj.get(todo.popleft(), []):
-            if nxt not in seen:
-                seen.add(nxt)
-                todo.append(nxt)
-    return seen
+    return GeneratedStation(names, cells, true_edges)  # type: ignore[arg-type]
 
 
 # --- utterances ----------------------------------------------------------------------------
@@ -316,8 +298,7 @@ def run_one(sc: SuiteScenario, grounder: Any, params: Mapping[str, Any], run_dir
     known_reachable = False
     for utt, want in zip(sc.utterances, sc.intended):
         if want.cls == "action":
-            known = set(session.world.connections)
-            known_reachable = sc.target_capsule in reachable(sc.world.robot_capsule, known)
+            known_reachable = sc.target_capsule in session.world.reachable_from(sc.world.robot_capsule)
         t = session.handle(utt)
         turns.append(t)
         grounded_right &= tuple(t.symbols) == (want.text,)
@@ -330,7 +311,7 @@ def run_one(sc: SuiteScenario, grounder: Any, params: Mapping[str, Any], run_dir
             break
         questions += 1
         turns.append(session.handle("yes" if answer else "no"))
-    achievable = sc.target_capsule in reachable(sc.world.robot_capsule, sc.station.true_edges)
+    achievable = sc.target_capsule in reachable(adjacency(sc.station.true_edges), sc.world.robot_capsule)
     flown = [t for t in turns if t.mission is not None]
     success = bool(flown and flown[-1].success)
     false_success = False

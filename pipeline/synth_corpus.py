@@ -9,7 +9,7 @@ Two parts:
   (``data/corpus/authoring/``) use it to bracket and ground utterances whose
   meaning was written down separately, and check that the root grounding
   equals that meaning. Spatial groundings are computed from the world's
-  geometry (:func:`relation_holds`), so they are true by construction.
+  geometry (:func:`dcg.spatial.relation_holds`), so they are true by construction.
 
 * :func:`generate` builds random stations (``n_capsules`` capsules joined by a
   random tree of hatches, ``n_objects`` objects placed in them, some with
@@ -34,10 +34,12 @@ from typing import Any, Sequence
 import numpy as np
 
 from dcg.corpus import Example, write_split
-from dcg.fragment import (DIRECTIONAL_MAX_DISTANCE, DIRECTIONAL_MIN, DOMINANCE, NEAR_DISTANCE,
-                          MODALS, NAV_VERBS, PICK_VERBS, AnnotationError, annotate, relation_holds)
 from dcg.errors import DCGError
+from dcg.fragment import MODALS, NAV_VERBS, PICK_VERBS, AnnotationError, annotate
+from dcg.layout import grow_docked
 from dcg.space import CONTAINER_TYPES
+from dcg.spatial import (DIRECTIONAL_MAX_DISTANCE, DIRECTIONAL_MIN, DIRECTIONS, DOMINANCE, NEAR_DISTANCE,
+                         relation_holds)
 from dcg.text import tokenize
 from dcg.world import World, world_from_dict
 
@@ -85,9 +87,9 @@ OBJECT_POOL: tuple[str, ...] = (
     "fire_extinguisher", "tape_measure", "sample", "probe", "keyboard",
 )
 CONTAINER_POOL: tuple[str, ...] = ("toolbox", "bag", "box", "locker", "drawer", "cabinet")
+#: Metres between the centres of neighbouring capsules.
+CAPSULE_SPACING = 7.0
 _FRAMES = ({"front": "+x", "left": "+y", "up": "+z"}, {"front": "+x", "left": "-y", "up": "-z"})
-_SPOKES = {"front": (0, 1), "back": (0, -1), "left": (1, 1), "right": (1, -1),
-           "above": (2, 1), "below": (2, -1)}
 
 
 def _axis_vector(frame: dict[str, str], which: str, sign: int) -> np.ndarray:
@@ -98,7 +100,7 @@ def _axis_vector(frame: dict[str, str], which: str, sign: int) -> np.ndarray:
 
 
 def _world_vector(frame: dict[str, str], rel: str) -> np.ndarray:
-    axis, sign = _SPOKES[rel]
+    axis, sign = DIRECTIONS[rel]
     return _axis_vector(frame, ("front", "left", "up")[axis], sign)
 
 
@@ -115,30 +117,19 @@ def _r(v: np.ndarray) -> list[float]:
 
 def random_station(rng: random.Random, name: str, n_capsules: tuple[int, int] = (3, 12),
                    n_objects: tuple[int, int] = (2, 10)) -> _Station:
-    """A random station: capsules on a tree of hatches, objects placed around anchors."""
+    """A random station: capsules on a tree of hatches, objects placed around anchors.
+
+    The capsules' layout is :func:`dcg.layout.grow_docked` (at most 50 draws per capsule),
+    :data:`CAPSULE_SPACING` apart.
+    """
     frame = dict(rng.choice(_FRAMES))
     nc = rng.randint(*n_capsules)
     pool = list(CAPSULE_POOL)
     rng.shuffle(pool)
     caps = pool[:min(nc, len(pool))]
-    centres: dict[str, np.ndarray] = {}
-    edges: list[tuple[str, str]] = []
-    steps = [np.array(v, float) * 7.0 for v in ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0),
-                                                 (0, 0, 1), (0, 0, -1))]
-    for k, (cid, _) in enumerate(caps):
-        if k == 0:
-            centres[cid] = np.zeros(3)
-            continue
-        for _ in range(50):
-            parent = caps[rng.randrange(k)][0]
-            c = centres[parent] + rng.choice(steps)
-            if all(np.linalg.norm(c - o) > 1.0 for o in centres.values()):
-                break
-        else:  # crowded: go far out
-            parent = caps[k - 1][0]
-            c = centres[parent] + np.array([7.0 * k, 0.0, 0.0])
-        centres[cid] = c
-        edges.append((parent, cid))
+    layout = grow_docked(len(caps), rng.randrange, max_tries=50)
+    centres = {cid: np.array(cell, float) * CAPSULE_SPACING for (cid, _), cell in zip(caps, layout.cells)}
+    edges = [(caps[a][0], caps[b][0]) for a, b in layout.tree]
     partial = rng.random() < 0.35
     known = [e for e in edges if not partial or rng.random() < 0.5]
     objects: list[dict[str, Any]] = [
@@ -180,7 +171,7 @@ def random_station(rng: random.Random, name: str, n_capsules: tuple[int, int] = 
             cap = rng.choice(cap_ids)
             if cap not in anchors:
                 anchors[cap] = (centres[cap] + _world_vector(frame, "front") * 0.5,
-                                list(_SPOKES))
+                                list(DIRECTIONS))
                 pos = anchors[cap][0]
             else:
                 anchor, free = anchors[cap]

@@ -26,6 +26,7 @@ RESULTS = ROOT / "bench" / "results"
 CSVS = {
     "grounding": ["grounding.quick.csv", "grounding_symbols.quick.csv", "grounding_length.quick.csv",
                   "training_corpus_size.quick.csv"],
+    "free": ["free.quick.csv"],
     "h2sl": ["h2sl_cv_*.quick.csv"],
     "models": ["bench_models_quick_latest.csv"],
     "simulation": ["bench_simulation_quick_latest.csv"],

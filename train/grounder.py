@@ -20,9 +20,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import shutil
 import time
-import uuid
 from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,7 +39,7 @@ from dcg.space import SymbolSpace
 from dcg.symbols import Symbol
 from dcg.text import tokenize
 from dcg.tree import Phrase, Word
-from dcg.world import World
+from dcg.world import World, atomic_directory
 from features.featurizer import Featurizer
 
 FORMAT = "dcg-grounder"
@@ -270,10 +268,7 @@ class Grounder:
             raise ModelError(f"{target}: exists and is not a directory")
         if target.is_dir() and any(target.iterdir()) and not (target / MODEL_FILE).is_file():
             raise ModelError(f"{target}: refusing to overwrite a non-empty directory that is not a model")
-        target.parent.mkdir(parents=True, exist_ok=True)
-        tmp = target.parent / f".{target.name}.tmp-{uuid.uuid4().hex[:8]}"
-        tmp.mkdir()
-        try:
+        with atomic_directory(target) as tmp:
             meta, arrays = self.featurizer.to_state()
             np.savez(tmp / FEATURES_FILE, **arrays)
             save_model(self.model, tmp)
@@ -293,16 +288,6 @@ class Grounder:
                 "checksums": {f: _sha256(tmp / f) for f in _files(tmp)},
             }
             (tmp / MODEL_FILE).write_text(json.dumps(doc, indent=1, default=str), encoding="utf-8")
-            old = None
-            if target.exists():
-                old = target.parent / f".{target.name}.old-{uuid.uuid4().hex[:8]}"
-                os.rename(target, old)
-            os.rename(tmp, target)
-            if old is not None:
-                shutil.rmtree(old, ignore_errors=True)
-        except BaseException:
-            shutil.rmtree(tmp, ignore_errors=True)
-            raise
 
     @classmethod
     def load(cls, model_dir: str | os.PathLike) -> "Grounder":

@@ -1,6 +1,6 @@
 # Feature-group ablation: the full feature set, then each group switched off alone.
 # Run: dcg sweep configs/sweeps/ablation_features.yaml [--workers N] [--backend ray [--address ...]] [--resume]
-# Quick look: --set corpus.tags=[paper] --set evaluation.folds=2   (the paper's 14 examples)
+# Quick look: --set trial.corpus.tags=[paper] --set evaluation.folds=2   (the paper's 14 examples)
 name: ablation_features
 description: >-
   Each feature group of features/templates.py switched off alone against the full set,

@@ -1,6 +1,6 @@
 # Beam width of the DCG's bottom-up search (1 = greedy).
 # Run: dcg sweep configs/sweeps/beam_width.yaml [--workers N] [--backend ray [--address ...]] [--resume]
-# Quick look: --set corpus.tags=[paper] --set evaluation.folds=2   (the paper's 14 examples)
+# Quick look: --set trial.corpus.tags=[paper] --set evaluation.folds=2   (the paper's 14 examples)
 name: beam_width
 description: >-
   inference.beam_width from greedy to 16: accuracy against grounding latency,

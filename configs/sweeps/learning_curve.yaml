@@ -1,6 +1,6 @@
 # Learning curve: accuracy against the share of the training data used.
 # Run: dcg sweep configs/sweeps/learning_curve.yaml [--workers N] [--backend ray [--address ...]] [--resume]
-# Quick look: --set corpus.tags=[paper] --set evaluation.folds=2   (the paper's 14 examples)
+# Quick look: --set trial.corpus.tags=[paper] --set evaluation.folds=2   (the paper's 14 examples)
 name: learning_curve
 description: >-
   corpus.train_fraction from 0.1 to 1.0 of each cross-validation fold's training part

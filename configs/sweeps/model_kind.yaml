@@ -1,6 +1,6 @@
 # Log-linear against neural factor model (model.kind).
 # Run: dcg sweep configs/sweeps/model_kind.yaml [--workers N] [--backend ray [--address ...]] [--resume]
-# Quick look: --set corpus.tags=[paper] --set evaluation.folds=2   (the paper's 14 examples)
+# Quick look: --set trial.corpus.tags=[paper] --set evaluation.folds=2   (the paper's 14 examples)
 name: model_kind
 description: >-
   The DCG's log-linear factor against the neural factor, same features and search,

@@ -1,6 +1,6 @@
 # Regularisation: the log-linear factor's inverse L2 strength model.C.
 # Run: dcg sweep configs/sweeps/regularisation.yaml [--workers N] [--backend ray [--address ...]] [--resume]
-# Quick look: --set corpus.tags=[paper] --set evaluation.folds=2   (the paper's 14 examples)
+# Quick look: --set trial.corpus.tags=[paper] --set evaluation.folds=2   (the paper's 14 examples)
 name: regularisation
 description: >-
   model.C (scikit-learn's inverse regularisation strength) over three decades,

@@ -7,7 +7,7 @@ Questions ("where is the drill?", "is columbus connected to the jem?", "how
 do I get to columbus?", "what is in the us lab?") are answered from the world
 model; "don't go to columbus", "thanks", "stop" and requests it cannot do are
 answered in words. None of these moves the robot or changes its world.
-``help`` (or "what can you do?") lists what it can do.
+Typing ``help`` (or "what can you do?") lists what it can do.
 When standard input is not a terminal it reads one utterance per line, so
 scripts and tests can drive it; ``--json`` prints one JSON object per reply,
 with ``kind`` the utterance's kind (action, declarative, question, negated,
@@ -21,10 +21,12 @@ from __future__ import annotations
 
 import argparse
 
+from pipeline.commands import plain_text
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("chat", help="talk to the robot: commands, declarations, questions, repair questions",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                       description=plain_text(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--model", required=True, help="model directory written by `dcg train`")
     p.add_argument("--world", required=True, help="world YAML file or name in configs/worlds")
     p.add_argument("--json", action="store_true", help="one JSON object per reply")

@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import argparse
 
+from pipeline.commands import plain_text
+
 
 def register_actions(csub: argparse._SubParsersAction) -> None:
     p = csub.add_parser("synth", help="generate a seeded synthetic corpus (benchmarks only)",
-                        description=__doc__)
+                        description=plain_text(__doc__))
     p.add_argument("--n", type=int, default=10000, help="number of examples (default 10000)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("-o", "--output", required=True, help="output JSONL file (worlds inline)")

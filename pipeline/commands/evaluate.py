@@ -11,7 +11,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("evaluate", help="evaluate a trained model on a corpus split",
                        description="Ground every example of a split (on its annotated tree's structure, "
                                    "or parsed from text with --parse) and report root and complete-tree "
-                                   "accuracy, per-class precision/recall/F1 and latency, with 95%% "
+                                   "accuracy, per-class precision/recall/F1 and latency, with 95% "
                                    "confidence intervals; logged to mlflow.")
     p.add_argument("config", nargs="?", default=None,
                    help="config naming the corpus (default: the config the model was trained with)")

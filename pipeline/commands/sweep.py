@@ -1,9 +1,13 @@
 """``dcg sweep SWEEP.yaml``: train and score many configs, in parallel, tracked in mlflow.
 
-See :mod:`pipeline.experiments` and ``configs/sweeps/``. ``--set`` sets a key of
-the sweep file (``seeds=[0]``, ``evaluation.folds=2``, ``grid.model.C=[1,10]``)
-or, for any other key, of every trial's training config
-(``corpus.tags=[paper]``; ``train.KEY`` forces the training config).
+See :mod:`pipeline.experiments` and ``configs/sweeps/``. ``--set KEY=VALUE``
+sets a key of the sweep file (``seeds=[0]``, ``evaluation.folds=2``,
+``grid.model.C=[1,10]``, ``output_dir=...``: where the report goes);
+``--set trial.KEY=VALUE`` sets every trial's training config
+(``trial.corpus.tags=[paper]``). A key given in the other form is an error
+naming both. ``seed=N`` (or ``trial.seed=N``) runs the trials with that one
+seed, as ``seeds=[N]``. Hydra-style positionals (``dcg sweep FILE
+trial.seed=1``) are read as ``--set``.
 """
 
 from __future__ import annotations
@@ -29,7 +33,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--resume", action="store_true",
                    help="skip the trials this output_dir already finished (same config and seed)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a sweep key or a training-config key of every trial (repeatable)")
+                   help="override a key of the sweep file (seeds=[0,1], evaluation.folds=2, "
+                        "output_dir=DIR: where the report goes); trial.KEY=VALUE overrides every "
+                        "trial's training config instead (trial.corpus.tags=[paper]); seed=N runs "
+                        "the trials with that one seed (repeatable)")
     p.add_argument("--only", action="append", default=[], metavar="VARIANT",
                    help="run only this variant (repeatable; names as --dry-run lists them)")
     p.add_argument("--dry-run", action="store_true", help="validate and list the trials; run nothing")
@@ -46,12 +53,15 @@ def run(args: argparse.Namespace) -> int:
 
     spec = load_dcg_sweep(args.sweep, args.overrides)
     check_metrics(spec)
+    for note in spec.notes:
+        print(note, file=sys.stderr)
     if args.only:
         spec.select(args.only)
     trials = spec.trials()
     if args.dry_run:
         print(f"sweep {spec.name}: {len(spec.variants)} variant(s) x {len(spec.seeds)} seed(s) = "
-              f"{len(trials)} trial(s); {spec.evaluation.describe()}; output {spec.output_dir}")
+              f"{len(trials)} trial(s); {spec.evaluation.describe()}; report in {spec.output_dir} "
+              "(the sweep's output_dir)")
         for t in trials:
             over = ", ".join(f"{k}={v}" for k, v in t.overrides) or "-"
             print(f"  {t.id}  {t.name:<40} {over}")

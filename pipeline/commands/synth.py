@@ -13,18 +13,26 @@ def register(sub) -> None:
         description="Solve GR(1) specifications in slugs' .slugsin or .structuredslugs format. "
                     "Prints 'RESULT: Specification is realizable.' or '... unrealizable.' to stderr "
                     "(one line 'FILE: RESULT: ...' per file when given several); exit status 0 "
-                    "in both cases, 2 on an error.")
+                    "in both cases, 2 on an error. slugs' own flag spellings are accepted as "
+                    "aliases (--sysInitRoboticsSemantics, --cooperativeGR1Strategy, "
+                    "--explicitStrategy, --counterStrategy, --jsonOutput, --onlyRealizability).")
     p.add_argument("specs", nargs="+", metavar="SPEC", help=".slugsin or .structuredslugs file(s)")
-    p.add_argument("--robotics-init", action="store_true",
-                   help="slugs --sysInitRoboticsSemantics: every initial position allowed by "
-                        "ENV_INIT and SYS_INIT must be winning")
-    p.add_argument("--cooperative", action="store_true",
-                   help="slugs --cooperativeGR1Strategy (Ehlers, Koenighofer, Bloem 2015)")
-    p.add_argument("--explicit-strategy", action="store_true",
+    # slugs' own spellings are aliases (scripts written for slugs run unchanged); see SLUGS_ALIASES
+    p.add_argument("--robotics-init", "--sysInitRoboticsSemantics", action="store_true",
+                   help="every initial position allowed by ENV_INIT and SYS_INIT must be winning "
+                        "(slugs' robotics semantics)")
+    p.add_argument("--cooperative", "--cooperativeGR1Strategy", action="store_true",
+                   help="a strategy cooperative with its environment (Ehlers, Koenighofer, Bloem 2015)")
+    p.add_argument("--explicit-strategy", "--explicitStrategy", action="store_true",
                    help="write the explicit strategy in slugs' JSON format (to stdout or -o); "
                         "with --counterstrategy, the explicit counterstrategy of unrealizable specs")
-    p.add_argument("--counterstrategy", action="store_true",
+    p.add_argument("--counterstrategy", "--counterStrategy", action="store_true",
                    help="for unrealizable specs compute the environment's winning strategy")
+    p.add_argument("--jsonOutput", dest="slugs_json_output", action="store_true",
+                   help="slugs' flag for JSON explicit strategies: accepted, the explicit strategy is "
+                        "always slugs' JSON (not the same as --json)")
+    p.add_argument("--onlyRealizability", dest="only_realizability", action="store_true",
+                   help="slugs' flag: print only the result (the default without --explicit-strategy)")
     p.add_argument("--json", action="store_true",
                    help="print a JSON summary (realizable, timings, sizes) to stdout")
     p.add_argument("--backend", choices=("cudd", "autoref"), default=None,
@@ -35,8 +43,23 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+#: slugs' flag spellings and the option of ours each one is an alias of.
+SLUGS_ALIASES = {
+    "--sysInitRoboticsSemantics": "--robotics-init",
+    "--cooperativeGR1Strategy": "--cooperative",
+    "--explicitStrategy": "--explicit-strategy",
+    "--counterStrategy": "--counterstrategy",
+}
+
+
 def run(args: argparse.Namespace) -> int:
     import time
+
+    from dcg.errors import DCGError
+
+    if getattr(args, "only_realizability", False) and args.explicit_strategy:
+        raise DCGError("--onlyRealizability and --explicit-strategy (--explicitStrategy) exclude "
+                       "each other: the first asks for the result only, the second for a strategy")
 
     from pipeline.synthesis import load_spec, synthesize
     from pipeline.synthesis.io_json import dumps_strategy, write_atomic

@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
-from dcg.config import Choice, Open, load_config, read_config_file, parse_override, set_path, validate
+from dcg.config import Choice, Open, _all_keys, load_config, read_config_file, parse_override, set_path, validate
 from dcg.errors import ConfigError
 
 #: The keys of a sweep file, with their defaults (see :mod:`dcg.config` for the schema language).
@@ -131,6 +131,7 @@ class SweepSpec:
     description: str = ""
     raw: dict[str, Any] = field(default_factory=dict)   # the sweep file as resolved (logged)
     common_overrides: tuple[tuple[str, Any], ...] = ()
+    notes: tuple[str, ...] = ()                # what each --set of a key both files have changes
 
     def trials(self) -> list[Trial]:
         """Every (variant, seed) pair, variants in file order, seeds inner."""
@@ -181,6 +182,11 @@ def trial_id(config: Mapping[str, Any], seed: int, evaluation: Evaluation) -> st
 
 
 # --- loading ---------------------------------------------------------------------
+#: ``--set trial.KEY=VALUE`` sets every trial's training config; plain ``--set KEY=VALUE`` the
+#: sweep file. ``train.`` is the older spelling of ``trial.`` (kept working).
+TRIAL_PREFIXES = ("trial", "train")
+
+
 def _is_sweep_key(keys: list[str], train_schema: Mapping[str, Any]) -> bool:
     if keys[0] not in SWEEP_KEYS:
         return False
@@ -192,25 +198,106 @@ def _is_sweep_key(keys: list[str], train_schema: Mapping[str, Any]) -> bool:
     return True
 
 
+def _in_schema(keys: Sequence[str], schema: Mapping[str, Any]) -> bool:
+    """Whether a dotted key names a key of ``schema`` (any key below an open mapping)."""
+    node: Any = schema
+    for k in keys:
+        if isinstance(node, Open):
+            return True
+        if not isinstance(node, Mapping) or k not in node:
+            return False
+        node = node[k]
+    return True
+
+
+def _seed_override(text: str, value: Any) -> str:
+    """``seed=N`` or ``trial.seed=N``: a trial's seed is what the sweep's ``seeds`` gives it, so
+    this runs the trials with that one seed (named and tagged ``seed=N``)."""
+    if not isinstance(value, int) or isinstance(value, bool):
+        raise ConfigError(f"--set {text}: a trial's seed must be an integer; for several seeds "
+                          "write --set seeds=[0,1,2]")
+    return f"seeds=[{value}]"
+
+
+def _unknown_key(text: str, key: str, train_schema: Mapping[str, Any]) -> ConfigError:
+    candidates = sorted(SWEEP_SCHEMA) + ["seed"] + [f"trial.{k}" for k in _all_keys(train_schema)]
+    near = difflib.get_close_matches(key, candidates, n=1, cutoff=0.6) or \
+        difflib.get_close_matches(f"trial.{key}", candidates, n=1, cutoff=0.6)
+    hint = f"; did you mean {near[0]!r}?" if near else ""
+    return ConfigError(f"--set {text}: {key!r} is a key of neither the sweep file nor the trials' "
+                       f"training config{hint} (--set KEY=VALUE sets the sweep file's keys, "
+                       "--set trial.KEY=VALUE the trials' training config)")
+
+
 def split_overrides(overrides: Iterable[str], train_schema: Mapping[str, Any] | None = None
                     ) -> tuple[list[str], list[tuple[str, Any]]]:
     """``--set`` values for the sweep file and for every trial's training config.
 
-    A key of the sweep file (``seeds``, ``grid.model.C``, ``evaluation.folds``...)
-    sets the sweep; any other key sets every trial's training config, which
-    ``train.KEY`` also forces (``--set train.evaluation.train_accuracy_limit=0``).
+    Plain ``KEY=VALUE`` sets a key of the sweep file (``seeds=[7]``,
+    ``grid.model.C=[1,10]``, ``evaluation.folds=2``, ``output_dir=...``);
+    ``trial.KEY=VALUE`` sets every trial's training config
+    (``trial.corpus.tags=[paper]``, ``trial.evaluation.train_accuracy_limit=0``).
+    A key given in the other file's form is an error that names both forms.
+    ``seed=N`` and ``trial.seed=N`` both run the trials with that one seed (the
+    sweep's ``seeds: [N]``), so the trials are named and tagged with it.
     """
     train_schema = train_schema or {}
     sweep, train = [], []
     for text in overrides:
         keys, value = parse_override(text)
-        if keys[0] == "train" and len(keys) > 1 and "train" not in train_schema:
-            train.append((".".join(keys[1:]), value))
+        raw = text.partition("=")[2].strip()
+        if keys[0] in TRIAL_PREFIXES and len(keys) > 1 and keys[0] not in train_schema:
+            rest = keys[1:]
+            key = ".".join(rest)
+            if rest == [SEED_KEY]:
+                sweep.append(_seed_override(text, value))
+            elif not _in_schema(rest, train_schema) and _in_schema(rest, SWEEP_SCHEMA):
+                raise ConfigError(
+                    f"--set {text}: {key!r} is a key of the sweep file, not of the trials' training "
+                    f"config; write --set {key}={raw} (--set KEY=VALUE sets the sweep file's keys, "
+                    "--set trial.KEY=VALUE the trials' training config)")
+            else:
+                train.append((key, value))   # a misspelt key fails validation, with the nearest
+            continue
+        key = ".".join(keys)
+        if keys == [SEED_KEY] and SEED_KEY not in SWEEP_KEYS:
+            sweep.append(_seed_override(text, value))
         elif _is_sweep_key(keys, train_schema):
             sweep.append(text)
+        elif keys[0] in train_schema:
+            raise ConfigError(
+                f"--set {text}: {key!r} is a key of the trials' training config, not of the sweep "
+                f"file; write --set trial.{key}={raw} (--set KEY=VALUE sets the sweep file's keys: "
+                f"{', '.join(sorted(SWEEP_SCHEMA))})")
         else:
-            train.append((".".join(keys), value))
+            raise _unknown_key(text, key, train_schema)
     return sweep, train
+
+
+def override_notes(overrides: Iterable[str], train_schema: Mapping[str, Any]) -> list[str]:
+    """One line for each ``--set`` whose key both files have, saying which one it changes."""
+    notes = []
+    for text in overrides:
+        keys, _ = parse_override(text)
+        trial = keys[0] in TRIAL_PREFIXES and len(keys) > 1 and keys[0] not in train_schema
+        rest = keys[1:] if trial else keys
+        if rest == [SEED_KEY]:
+            notes.append(f"--set {text}: the trials' seed; every trial runs with this one seed "
+                         f"(the sweep's seeds: [{parse_override(text)[1]}])")
+            continue
+        shared = rest[0] in SWEEP_SCHEMA and _in_schema(rest, train_schema)
+        if not shared or (not trial and not _is_sweep_key(rest, train_schema)):
+            continue
+        key = ".".join(rest)
+        if trial:
+            what = ("the trials write no model, so this changes only their logged config"
+                    if key == "output_dir" else "the sweep file's own key is --set " + key + "=...")
+            notes.append(f"--set {text}: the trials' training config {key} ({what})")
+        else:
+            what = "where the report is written" if key == "output_dir" else "the sweep file's"
+            notes.append(f"--set {text}: the sweep file's {key} ({what}); the trials' training "
+                         f"config has it too: --set trial.{key}=...")
+    return notes
 
 
 def _flatten_overrides(d: Mapping[str, Any], where: str, prefix: str = "") -> list[tuple[str, Any]]:
@@ -262,6 +349,7 @@ def load_sweep(path: str | Path, train_schema: Mapping[str, Any], overrides: Seq
     """
     path = Path(path)
     sweep_sets, train_sets = split_overrides(overrides, train_schema)
+    notes = override_notes(overrides, train_schema)
     data = load_config(path, SWEEP_SCHEMA, sweep_sets)
     src = str(path)
 
@@ -326,7 +414,8 @@ def load_sweep(path: str | Path, train_schema: Mapping[str, Any], overrides: Seq
     return SweepSpec(name=name, source=path, base_config=base_path, base=base, variants=variants,
                      evaluation=evaluation, metrics=list(metrics), seeds=list(seeds),
                      output_dir=out_dir, experiment=data["experiment"] or "dcg-sweeps",
-                     description=data["description"], raw=raw, common_overrides=tuple(common))
+                     description=data["description"], raw=raw, common_overrides=tuple(common),
+                     notes=tuple(notes))
 
 
 def _flatten_grid(grid: Mapping[str, Any], where: str, prefix: str = "") -> list[tuple[str, list[Any]]]:

@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import tempfile
 from pathlib import Path
+
+from dcg.world import atomic_write_text
 
 from .flight import COLLISION_RADIUS_M
 from .geometry import AXIS_NAMES, Box, derive_hatches, union_centroid
@@ -89,11 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("out", type=Path, help="station YAML to write")
     args = parser.parse_args(argv)
     text = station_yaml(json.loads(args.keepin.read_text()), args.keepin.name)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=args.out.parent, prefix=args.out.name, suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.replace(tmp, args.out)
+    atomic_write_text(args.out, text)
     print(f"wrote {args.out}")
     return 0
 

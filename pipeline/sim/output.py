@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import io
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
+
+from dcg.world import atomic_write_bytes
 
 from .geometry import Station
 from .rotation import yaw
@@ -19,22 +19,6 @@ _CAPSULE_COLOURS = {
     "jem": "#4e79a7", "harmony": "#f28e2b", "columbus": "#59a14f", "us_lab": "#e15759",
     "node1": "#76b7b2", "node3": "#edc948", "cupola": "#b07aa1",
 }
-
-
-def write_atomic(path: Path, data: bytes) -> Path:
-    """Write bytes to ``path`` via a temporary file in the same directory and a rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)   # mkstemp creates 0600; results are meant to be shared
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
 
 
 def trajectory_csv(trajectory: Trajectory) -> bytes:
@@ -50,7 +34,7 @@ def trajectory_csv(trajectory: Trajectory) -> bytes:
 
 
 def write_json(path: Path, data: Mapping[str, Any]) -> Path:
-    return write_atomic(path, (json.dumps(data, indent=2, sort_keys=False) + "\n").encode())
+    return atomic_write_bytes(path, (json.dumps(data, indent=2, sort_keys=False) + "\n").encode())
 
 
 def station_plot_png(station: Station, trajectory: Trajectory | None = None, title: str = "") -> bytes:

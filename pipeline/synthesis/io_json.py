@@ -1,11 +1,16 @@
-"""slugs' JSON strategy text and atomic file writing."""
+"""slugs' JSON strategy text.
+
+``write_atomic`` is :func:`dcg.world.atomic_write_text` (the project's one
+atomic file write), under the name ``dcg synth`` imports it by.
+"""
 
 from __future__ import annotations
 
 import json
-import os
-import tempfile
-from pathlib import Path
+
+from dcg.world import atomic_write_text as write_atomic
+
+__all__ = ["dumps_strategy", "write_atomic"]
 
 
 def dumps_strategy(strategy: dict) -> str:
@@ -23,20 +28,3 @@ def dumps_strategy(strategy: dict) -> str:
         parts.append(",\n\n" if n + 1 < len(items) else "\n\n")
     parts.append("}}\n")
     return "".join(parts)
-
-
-def write_atomic(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file in the same folder and ``os.replace``."""
-    target = Path(path)
-    folder = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise

@@ -131,11 +131,11 @@ def test_route_says_when_it_knows_no_way(lab):
     assert answers.route(lab, "tablet") == "I don't know where the tablet is, so I know no way there."
 
 
-def test_shortest_route_helper(lab):
-    assert answers.shortest_route(lab, "galley", "airlock") == ("galley", "us_lab", "airlock")
-    assert answers.shortest_route(lab, "airlock", "galley") == ("airlock", "us_lab", "galley")
-    assert answers.shortest_route(lab, "galley", "galley") == ("galley",)
-    assert answers.shortest_route(lab, "galley", "pmm") == ()
+def test_world_route_is_the_fewest_hatch_path(lab):
+    assert lab.route("galley", "airlock") == ("galley", "us_lab", "airlock")
+    assert lab.route("airlock", "galley") == ("airlock", "us_lab", "galley")
+    assert lab.route("galley", "galley") == ("galley",)
+    assert lab.route("galley", "pmm") == ()
 
 
 # --- contents ---------------------------------------------------------------------------------------

@@ -9,7 +9,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from dcg.symbols import Symbol, parse_symbol
 from pipeline.repair import (RepairSession, apply_facts, best_repair, diagnose, plausible_connections,
-                             ranked_repairs, reachable)
+                             ranked_repairs)
 from pipeline.specwriter import BINARY, Goal, random_station, write_spec
 from pipeline.synthesis import synthesize
 
@@ -43,7 +43,7 @@ def test_two_fact_repairs_in_cost_order(iss_world):
     costs = [r.cost for r in reps]
     assert costs == sorted(costs) and len({r.key for r in reps}) == len(reps)
     for r in reps:
-        assert "node3" in reachable(apply_facts(cut, r.facts), "jem")
+        assert "node3" in apply_facts(cut, r.facts).reachable_from("jem")
 
 
 def test_excluded_facts_are_never_proposed(iss_world):
@@ -95,11 +95,11 @@ def test_session_skips_repairs_that_do_not_verify(paper_partial):
 
 def test_search_is_fast_on_a_30_capsule_station():
     world = random_station(30, seed=11, extra_edges=0.0)
-    far = reachable(world, "c0")[-1]
+    far = world.reachable_from("c0")[-1]
     # remove three tree edges on the way to the far capsule: three components to bridge
     path_edges = []
     prev = {}
-    for c in reachable(world, "c0"):
+    for c in world.reachable_from("c0"):
         for a, b in world.connections:
             for u, v in ((a, b), (b, a)):
                 if u == c and v not in prev and v != "c0":
@@ -117,7 +117,7 @@ def test_search_is_fast_on_a_30_capsule_station():
     elapsed = time.perf_counter() - t0
     assert reps and elapsed < 0.5
     best = reps[0]
-    assert far in reachable(apply_facts(broken, best.facts), "c0")
+    assert far in apply_facts(broken, best.facts).reachable_from("c0")
     spec = write_spec(apply_facts(broken, best.facts), goal, encoding=BINARY)
     assert synthesize(spec.gr1, robotics_init=True, cooperative=True).realizable
 
@@ -130,19 +130,19 @@ def test_best_repair_is_minimal_among_plausible_candidates(n, seed, cuts):
     edges = sorted(world.connections)
     for e in edges[:cuts]:
         world = world.without_connection(*e)
-    reach = reachable(world, "c0")
+    reach = world.reachable_from("c0")
     targets = [c for c in world.capsule_ids if c not in reach]
     if not targets:
         return
     goal = nav(world, targets[-1])
     best = best_repair(world, goal)
     assert best is not None
-    assert targets[-1] in reachable(apply_facts(world, best.facts), "c0")
+    assert targets[-1] in apply_facts(world, best.facts).reachable_from("c0")
     cands = [Symbol.make("connected", a, b) for a, b, _ in plausible_connections(world)
              if not world.is_connected(a, b)]
     for k in range(best.size):
         for subset in itertools.combinations(cands, k):
-            assert targets[-1] not in reachable(apply_facts(world, subset), "c0")
+            assert targets[-1] not in apply_facts(world, subset).reachable_from("c0")
 
 
 def test_pickup_in_a_container_with_unknown_place(iss_world):

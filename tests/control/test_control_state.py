@@ -242,10 +242,9 @@ def test_object_in_an_unreachable_capsule(paper_partial):
 
 
 def test_repair_on_a_30_capsule_station_is_fast():
-    from pipeline.repair import reachable
     from pipeline.specwriter import random_station
     world = random_station(30, seed=7, extra_edges=0.0)
-    far = reachable(world, "c0")[-1]
+    far = world.reachable_from("c0")[-1]
     # cut the tree edge into the far capsule
     cut = next((a, b) for a, b in world.connections if far in (a, b))
     broken = world.without_connection(*cut)
@@ -261,10 +260,9 @@ def test_repair_on_a_30_capsule_station_is_fast():
 
 
 def test_one_hot_repair_on_a_30_capsule_station_verifies_in_the_binary_encoding():
-    from pipeline.repair import reachable
     from pipeline.specwriter import random_station
     world = random_station(30, seed=5, extra_edges=0.0)
-    far = reachable(world, "c0")[-1]
+    far = world.reachable_from("c0")[-1]
     cut = next((a, b) for a, b in world.connections if far in (a, b))
     seen = []
 

@@ -40,6 +40,19 @@ def test_updates_return_new_worlds(paper_partial):
         paper_partial.with_location("drill", "airlock")
 
 
+def test_with_position_moves_an_object(paper_partial):
+    import numpy as np
+
+    w = paper_partial.with_position("astrobee", np.array([10.9, 4.9, 4.8]))
+    assert w["astrobee"].position == (10.9, 4.9, 4.8) and type(w["astrobee"].position[0]) is float
+    assert paper_partial["astrobee"].position == (9.816, -9.806, 4.293)
+    assert w.with_position("astrobee", None)["astrobee"].position is None
+    with pytest.raises(WorldError, match="no object"):
+        paper_partial.with_position("nothing", (0, 0, 0))
+    with pytest.raises(WorldError, match="astrobee.position: must be a list of three numbers"):
+        paper_partial.with_position("astrobee", (1, 2))
+
+
 def _write(tmp_path, text):
     p = tmp_path / "w.yaml"
     p.write_text(textwrap.dedent(text))
@@ -129,3 +142,47 @@ def test_inline_world_and_containers():
     assert parse_symbol("located(sd,tb)") in space
     assert parse_symbol("located(tb,sd)") not in space   # a screwdriver holds nothing
     assert np.asarray(w.positions()[1]).sum() == 0
+
+
+def test_atomic_writes_leave_the_whole_file_and_no_temporary(tmp_path):
+    import stat
+
+    from dcg.world import atomic_write_bytes, atomic_write_text
+
+    target = tmp_path / "sub" / "out.txt"
+    assert atomic_write_text(target, "old") == target
+    atomic_write_bytes(target, b"new \xc3\xa9")
+    assert target.read_text(encoding="utf-8") == "new é"
+    assert stat.S_IMODE(target.stat().st_mode) == 0o644
+    assert [p.name for p in target.parent.iterdir()] == ["out.txt"]
+
+    with pytest.raises(TypeError):
+        atomic_write_bytes(target, "not bytes")   # type: ignore[arg-type]
+    assert target.read_text(encoding="utf-8") == "new é"
+    assert [p.name for p in target.parent.iterdir()] == ["out.txt"]
+
+
+def test_atomic_directory_replaces_whole_or_not_at_all(tmp_path):
+    from dcg.world import atomic_directory
+
+    target = tmp_path / "model"
+    with atomic_directory(target) as d:
+        (d / "a").write_text("1")
+    assert sorted(p.name for p in target.iterdir()) == ["a"]
+    with pytest.raises(RuntimeError):
+        with atomic_directory(target) as d:
+            (d / "b").write_text("2")
+            raise RuntimeError("half-written")
+    assert sorted(p.name for p in target.iterdir()) == ["a"]
+    with atomic_directory(target) as d:
+        (d / "c").write_text("3")
+    assert sorted(p.name for p in target.iterdir()) == ["c"]
+    assert [p.name for p in tmp_path.iterdir()] == ["model"]
+
+
+def test_reachable_and_route_over_known_connections(paper_full, paper_partial):
+    assert paper_full.reachable_from("jem") == ("jem", "harmony", "columbus")
+    assert paper_full.route("jem", "columbus") == ("jem", "harmony", "columbus")
+    assert paper_partial.reachable_from("jem") == ("jem", "harmony")
+    assert paper_partial.route("jem", "columbus") == ()
+    assert paper_partial.route("columbus", "columbus") == ("columbus",)

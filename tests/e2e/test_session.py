@@ -65,6 +65,38 @@ def test_repair_dialogue_with_yes_and_world_updates(paper_model, paper_partial):
     assert t3.success and t3.path == ["columbus", "harmony", "jem"]
 
 
+def test_saved_world_has_the_robot_where_it_flew(tmp_path, paper_model, paper_full):
+    from dcg.world import load_world
+    from pipeline.sim import load_station
+    from train.grounder import Grounder
+
+    dock = paper_full["astrobee"].position
+    assert load_station().capsule_of(dock) == "jem"
+    s = Session(Grounder.load(paper_model), paper_full)
+    t = s.handle("go to the columbus capsule")
+    assert t.success and t.path == ["jem", "harmony", "columbus"]
+    s.world.save(tmp_path / "world.yaml")
+    saved = load_world(tmp_path / "world.yaml")
+    robot = saved["astrobee"]
+    assert robot.inside == "columbus" and robot.position != dock
+    assert load_station().capsule_of(robot.position) == "columbus"
+    # the last simulated position, in the world's coordinates (the world and the station agree)
+    final = t.mission.final_state.position
+    assert robot.position == pytest.approx(tuple(final), abs=1e-3)
+    # the next mission starts there, and a robot that does not move keeps its position
+    t2 = s.handle("go to the columbus capsule")
+    assert t2.path in (["columbus"], []) and s.world["astrobee"].position == pytest.approx(robot.position)
+
+
+def test_robot_moved_without_a_position_takes_the_capsules(paper_full):
+    from pipeline.state_controller import StateController
+
+    c = StateController(paper_full)
+    c.robot_moved("harmony")
+    assert c.world["astrobee"].inside == "harmony"
+    assert c.world["astrobee"].position == paper_full["harmony"].position
+
+
 def test_unknown_words_get_a_reply_not_a_crash(paper_model, paper_full):
     from train.grounder import Grounder
 
@@ -100,6 +132,11 @@ def test_chat_through_stdin_plays_the_papers_third_demonstration(tmp_path, paper
         assert {"utterance", "kind", "symbols", "reply", "realizable", "success", "path"} <= set(r)
     world = yaml.safe_load(saved.read_text())
     assert ["columbus", "harmony"] in world["connections"]
+    robot = next(o for o in world["objects"] if o["id"] == "astrobee")
+    assert robot["in"] == "columbus"
+    from pipeline.sim import load_station
+
+    assert load_station().capsule_of(robot["position"]) == "columbus"   # not its dock in the JEM
 
 
 def test_chat_no_answer_rules_the_candidate_out(paper_model):

@@ -1,9 +1,10 @@
 import numpy as np
 
+from dcg.graph import adjacency, reachable
 from pipeline.scenario import load_scenario_config
 from pipeline.sim.geometry import Station
 from pipeline.sim.simulator import Simulator
-from pipeline.suite import generate_station, reachable, run_suite_file
+from pipeline.suite import generate_station, run_suite_file
 
 
 def test_generated_stations_are_connected_and_flyable():
@@ -11,7 +12,7 @@ def test_generated_stations_are_connected_and_flyable():
     for n in (3, 8, 30):
         st = generate_station(rng, n, cycle_fraction=0.5)
         assert len(st.names) == n == len(set(st.names))
-        assert reachable(st.names[0], st.true_edges) == set(st.names)
+        assert set(reachable(adjacency(st.true_edges), st.names[0])) == set(st.names)
         station = Station.from_mapping(st.mapping(st.names[0]))
         assert {frozenset(h.capsules) for h in station.hatches} == {frozenset(e) for e in st.true_edges}
         for c in st.names:   # each module's centre is classified as that module

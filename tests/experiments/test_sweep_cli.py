@@ -13,7 +13,7 @@ from pipeline.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 SHIPPED = sorted((ROOT / "configs" / "sweeps").glob("*.yaml"))
-QUICK = ["--set", "corpus.tags=[paper]", "--set", "evaluation.folds=2", "--set", "seeds=[0]",
+QUICK = ["--set", "trial.corpus.tags=[paper]", "--set", "evaluation.folds=2", "--set", "seeds=[0]",
          "--no-progress"]
 
 
@@ -132,3 +132,41 @@ def test_unavailable_model_kind_is_a_clearly_failed_trial(tmp_path, capsys, monk
                                          "and tags.`trial.variant` = 'neural'")
     assert child.info.status == "FAILED"
     assert "needs torch" in child.data.tags["trial.error"]
+
+
+def test_set_seed_names_and_tags_the_trials(tmp_path, capsys):
+    from mlflow.tracking import MlflowClient
+
+    sweep = ROOT / "configs" / "sweeps" / "beam_width.yaml"
+    quick = ["trial.corpus.tags=[paper]", "evaluation.folds=2", "--no-progress"]   # Hydra style
+    code = main(["sweep", str(sweep), "--set", "seed=3", "--only", "beam_width=1", "--workers", "1",
+                 "--set", f"output_dir={tmp_path}", *quick])
+    assert code == 0
+    captured = capsys.readouterr()
+    assert "--set seed=3: the trials' seed" in captured.err
+    assert f"--set output_dir={tmp_path}: the sweep file's output_dir (where the report is written)" in captured.err
+    (row,) = [json.loads(line) for line in (tmp_path / "trials.jsonl").read_text().splitlines()]
+    assert row["status"] == "finished"
+    rows = list(csv.DictReader((tmp_path / "trials.csv").open()))
+    assert [(r["variant"], r["seed"]) for r in rows] == [("beam_width=1", "3")]
+    state = json.loads((tmp_path / "sweep.json").read_text())
+    client = MlflowClient()
+    exp = client.get_run(state["parent_run_id"]).info.experiment_id
+    (child,) = client.search_runs([exp], f"tags.mlflow.parentRunId = '{state['parent_run_id']}'")
+    assert child.data.tags["mlflow.runName"] == "beam_width=1/seed=3"
+    assert child.data.tags["trial.seed"] == "3"
+
+
+def test_hydra_style_positional_overrides_and_their_usage_line(tmp_path, capsys):
+    sweep = ROOT / "configs" / "sweeps" / "beam_width.yaml"
+    assert main(["sweep", str(sweep), "trial.seed=1", "trial.corpus.tags=[paper]", "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "beam_width=1/seed=1" in out and "seed=0" not in out
+    with pytest.raises(SystemExit) as e:
+        main(["sweep", str(sweep), "--dry-run", "not-an-override"])
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("usage: dcg sweep ") and "dcg sweep: error: unrecognized arguments: not-an-override" in err
+    # a key of the trials' config in the sweep file's form: the error names both forms
+    assert main(["sweep", str(sweep), "corpus.tags=[paper]", "--dry-run"]) == 2
+    assert "write --set trial.corpus.tags=[paper]" in capsys.readouterr().err

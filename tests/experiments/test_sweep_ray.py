@@ -33,7 +33,7 @@ def test_cli_sweep_on_ray_records_results_and_failures(tmp_path, local_ray):
     # a separate driver process joins the instance started above with --address
     proc = subprocess.run(
         [sys.executable, "-m", "pipeline.cli", "sweep", str(sweep), "--backend", "ray", "--address", address,
-         "--no-progress", "--set", "corpus.tags=[paper]", "--set", "evaluation.folds=2", "--set", "seeds=[0]",
+         "--no-progress", "--set", "trial.corpus.tags=[paper]", "--set", "evaluation.folds=2", "--set", "seeds=[0]",
          "--set", "variations=[{name: loglinear}, {name: no-examples, corpus.tags: [no-such-tag]}]",
          "--set", f"output_dir={tmp_path}"],
         capture_output=True, text=True, cwd=ROOT, timeout=300)

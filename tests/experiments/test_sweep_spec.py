@@ -76,12 +76,12 @@ grid: {model.C: [1.0]}
 def test_set_overrides_route_to_sweep_or_training_config(tmp_path, base):
     p = write(tmp_path, "s.yaml", "base_config: default.yaml\ngrid: {model.C: [0.5, 1.0]}\nseeds: [0, 1, 2]\n")
     sweep_sets, train_sets = split_overrides(
-        ["seeds=[7]", "corpus.tag=paper", "evaluation.folds=2", "evaluation.train_accuracy_limit=5",
-         "train.seed=4"], SCHEMA)
+        ["seeds=[7]", "trial.corpus.tag=paper", "evaluation.folds=2",
+         "trial.evaluation.train_accuracy_limit=5", "train.model.C=4.0"], SCHEMA)
     assert sweep_sets == ["seeds=[7]", "evaluation.folds=2"]
-    assert train_sets == [("corpus.tag", "paper"), ("evaluation.train_accuracy_limit", 5), ("seed", 4)]
-    spec = load_sweep(p, SCHEMA, ["seeds=[7]", "corpus.tag=paper", "evaluation.folds=2",
-                                  "evaluation.train_accuracy_limit=5", "grid.model.C=[3.0]",
+    assert train_sets == [("corpus.tag", "paper"), ("evaluation.train_accuracy_limit", 5), ("model.C", 4.0)]
+    spec = load_sweep(p, SCHEMA, ["seeds=[7]", "trial.corpus.tag=paper", "evaluation.folds=2",
+                                  "trial.evaluation.train_accuracy_limit=5", "grid.model.C=[3.0]",
                                   "output_dir=" + str(tmp_path / "out")])
     assert spec.seeds == [7] and spec.evaluation.folds == 2
     assert [v.name for v in spec.variants] == ["C=3.0"]
@@ -89,6 +89,50 @@ def test_set_overrides_route_to_sweep_or_training_config(tmp_path, base):
     assert spec.variants[0].config["evaluation"]["train_accuracy_limit"] == 5
     assert spec.trials()[0].config["seed"] == 7     # the trial's seed, not the config's
     assert spec.output_dir == tmp_path / "out"
+
+
+@pytest.mark.parametrize("override", ["seed=3", "trial.seed=3"])
+def test_set_seed_names_the_trials_with_that_seed(tmp_path, base, override):
+    p = write(tmp_path, "s.yaml", "base_config: default.yaml\ngrid: {model.C: [0.5, 1.0]}\n")
+    trials = load_sweep(p, SCHEMA, [override]).trials()
+    assert [t.name for t in trials] == ["C=0.5/seed=3", "C=1.0/seed=3"]
+    assert [t.seed for t in trials] == [3, 3] and [t.config["seed"] for t in trials] == [3, 3]
+    with pytest.raises(ConfigError, match=r"seed must be an integer.*--set seeds=\[0,1,2\]"):
+        load_sweep(p, SCHEMA, ["seed=[1, 2]"])
+
+
+@pytest.mark.parametrize("override,pattern", [
+    # a training key in the sweep file's form, and a sweep key in the trials' form: both forms named
+    ("corpus.tag=paper", r"--set corpus.tag=paper: 'corpus.tag' is a key of the trials' training config, "
+                         r"not of the sweep file; write --set trial.corpus.tag=paper"),
+    ("evaluation.train_accuracy_limit=5", r"write --set trial.evaluation.train_accuracy_limit=5"),
+    ("trial.seeds=[1]", r"'seeds' is a key of the sweep file, not of the trials' training config; "
+                        r"write --set seeds=\[1\]"),
+    ("trial.evaluation.folds=2", r"'evaluation.folds' is a key of the sweep file.*write --set evaluation.folds=2"),
+    ("trial.grid.model.C=[1]", r"'grid.model.C' is a key of the sweep file"),
+    ("seedz=1", r"'seedz' is a key of neither the sweep file nor the trials' training config; "
+                r"did you mean 'seed'"),
+])
+def test_set_in_the_other_files_form_names_the_key_and_both_forms(tmp_path, base, override, pattern):
+    p = write(tmp_path, "s.yaml", "base_config: default.yaml\n")
+    with pytest.raises(ConfigError, match=pattern) as e:
+        load_sweep(p, SCHEMA, [override])
+    assert "--set KEY=VALUE" in str(e.value) or "--set trial." in str(e.value)
+
+
+def test_set_output_dir_says_which_file_it_changes(tmp_path, base):
+    p = write(tmp_path, "s.yaml", "base_config: default.yaml\noutput_dir: sweep-out\n")
+    schema = {**SCHEMA, "output_dir": "runs/models/default"}
+    spec = load_sweep(p, schema, [f"output_dir={tmp_path / 'report'}"])
+    assert spec.output_dir == tmp_path / "report"
+    assert spec.variants[0].config["output_dir"] == "runs/models/default"
+    assert spec.notes == (f"--set output_dir={tmp_path / 'report'}: the sweep file's output_dir (where the "
+                          "report is written); the trials' training config has it too: "
+                          "--set trial.output_dir=...",)
+    spec = load_sweep(p, schema, ["trial.output_dir=models-x"])
+    assert str(spec.output_dir) == "sweep-out" and spec.variants[0].config["output_dir"] == "models-x"
+    assert "the trials' training config output_dir" in spec.notes[0]
+    assert load_sweep(p, schema, ["seeds=[1]"]).notes == ()
 
 
 def test_sweep_base_inheritance_resolves_base_config_where_it_is_written(tmp_path, base):
@@ -130,7 +174,7 @@ def test_bad_sweep_files_name_the_file_and_key(tmp_path, base, text, pattern):
 def test_bad_set_override_names_the_key(tmp_path, base):
     p = write(tmp_path, "s.yaml", "base_config: default.yaml\n")
     with pytest.raises(ConfigError, match=r"inference.beam_widht.*did you mean 'inference.beam_width'"):
-        load_sweep(p, SCHEMA, ["inference.beam_widht=3"])
+        load_sweep(p, SCHEMA, ["trial.inference.beam_widht=3"])
     with pytest.raises(ConfigError, match=r"with --set overrides.*seeds"):
         load_sweep(p, SCHEMA, ["seeds=3"])
 

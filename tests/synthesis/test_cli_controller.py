@@ -115,3 +115,45 @@ def test_robot_spec_is_fast():
         assert result.realizable
     times.sort()
     assert times[len(times) // 2] < 0.005
+
+
+@pytest.mark.parametrize("slugs_flag", ["--sysInitRoboticsSemantics", "--cooperativeGR1Strategy",
+                                        "--explicitStrategy", "--counterStrategy"])
+def test_cli_accepts_slugs_flag_spellings_as_aliases(slugs_flag):
+    from pipeline.cli import build_parser
+    from pipeline.commands.synth import SLUGS_ALIASES
+
+    parse = build_parser().parse_args
+    ours = SLUGS_ALIASES[slugs_flag]
+    assert vars(parse(["synth", "x.slugsin", slugs_flag])) == vars(parse(["synth", "x.slugsin", ours]))
+    assert vars(parse(["synth", "x.slugsin", ours]))[ours[2:].replace("-", "_")] is True
+
+
+def test_cli_slugs_spellings_solve_like_ours(tmp_path, capsys):
+    spec = FIXTURES / "semantics_diference.slugsin"
+    assert main(["synth", str(spec), "--sysInitRoboticsSemantics"]) == 0
+    assert "is unrealizable" in capsys.readouterr().err
+    out = tmp_path / "strategy.json"
+    assert main(["synth", str(ROBOT), "--explicitStrategy", "--jsonOutput", "-o", str(out)]) == 0
+    assert json.loads(out.read_text())["variables"][:3] == ["in_a", "in_b", "in_c"]
+    assert main(["synth", str(FIXTURES / "unrealizable1.slugsin"), "--counterStrategy",
+                 "--explicitStrategy"]) == 0
+    assert json.loads(capsys.readouterr().out)["counterstrategy"] is True
+    assert main(["synth", str(ROBOT), "--onlyRealizability"]) == 0
+    captured = capsys.readouterr()
+    assert captured.err.strip() == "RESULT: Specification is realizable." and captured.out == ""
+    assert main(["synth", str(ROBOT), "--onlyRealizability", "--explicitStrategy"]) == 2
+    assert "exclude each other" in capsys.readouterr().err
+
+
+def test_cli_help_lists_slugs_aliases_beside_our_options():
+    from pipeline.cli import build_parser
+
+    sub = build_parser()._subparsers._group_actions[0].choices["synth"]
+    text = sub.format_help()
+    for slugs_flag, ours in [("--sysInitRoboticsSemantics", "--robotics-init"),
+                             ("--cooperativeGR1Strategy", "--cooperative"),
+                             ("--explicitStrategy", "--explicit-strategy"),
+                             ("--counterStrategy", "--counterstrategy")]:
+        assert f"{ours}, {slugs_flag}" in text        # one option, its alias beside it
+    assert "[--sysInitRoboticsSemantics]" not in text   # the usage line names each option once

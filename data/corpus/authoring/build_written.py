@@ -1,6 +1,6 @@
 """Add the examples written by other writers (``written/*.jsonl``) to train and dev.
 
-``written/`` holds utterances written for the training worlds by five writer
+``written/`` holds utterances written for the training worlds by eight writer
 sessions that were given only ``written/BRIEF.md`` (the setting, the world
 files and the meaning notation) and a part each: a phrasing family
 (``navigation``: commands to fly, negated and look-alike requests;
@@ -8,7 +8,9 @@ files and the meaning notation) and a part each: a phrasing family
 ``connections_talk``: connection facts, questions, social talk, stop,
 unsupported and unclear talk) or a group of voices (``voices_ops``: crew on a
 radio loop and ground controllers; ``voices_people``: new users, non-native
-speakers, tired crew). They never saw
+speakers, tired crew; ``verbs``: the widest range of verbs and frames;
+``context``: reasons, times and preambles around the request; ``terse``:
+clipped, checklist and radio style, abbreviations and typos). They never saw
 the corpus, its templates, the code or the blind ``free`` sets. Each line is
 ``{"world", "utterance", "meaning"}`` in the notation of
 :func:`pipeline.meaning_annotator.meaning_symbol`.
@@ -46,7 +48,8 @@ from dcg.fragment import AnnotationError  # noqa: E402
 
 SEED = 20261216
 DEV_FRACTION = 0.15
-FAMILIES = ("navigation", "objects", "connections_talk", "voices_ops", "voices_people")
+FAMILIES = ("navigation", "objects", "connections_talk", "voices_ops", "voices_people", "verbs",
+            "context", "terse")
 
 
 def kind_tags(meaning: str) -> list[str]:

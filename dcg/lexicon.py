@@ -28,6 +28,7 @@ def _words(text: str) -> frozenset[str]:
 WORD_CLASSES: dict[str, frozenset[str]] = {
     # moving oneself somewhere
     "motion": _words(
+        "stroll wander meander bounce whizz dart bolt zoom-over jaunt sortie transiting shuttle shuttling fly-by bob hurtle shoot-over migrate nudge inch drive steer pilot "
         "go goes going went gone fly flies flying flew flown head heads heading headed move moves "
         "moving moved travel travels travelling traveling travelled traveled proceed proceeds "
         "proceeding proceeded float floats floating floated drift drifts drifting drifted glide "
@@ -44,6 +45,7 @@ WORD_CLASSES: dict[str, frozenset[str]] = {
         "stop-off trip journey"),
     # obtaining an object, or handing it to someone
     "obtain": _words(
+        "borrow lend spare fish dig grab-me pick-me bringing fetched retrieved collected gathered procured pull pulling pulled yank extract extracting "
         "get gets getting got grab grabs grabbing grabbed fetch fetches fetching fetched retrieve "
         "retrieves retrieving retrieved take takes taking took pick picks picking picked collect "
         "collects collecting collected bring brings bringing brought hand hands handing pass "
@@ -54,6 +56,7 @@ WORD_CLASSES: dict[str, frozenset[str]] = {
         "snagging nabbing grabbed handed passed gave given"),
     # two modules joined by a hatch
     "connect": _words(
+        "joins-up opens-to leading coupling docking berth mated-to connected-to junction linkage corridor crossover gateway doorway door "
         "connected connects connect connecting connection joined joins join joining linked links "
         "link linking attached attaches attach mounted mounts docked docks berthed berths mated "
         "coupled hooked adjoins adjoining adjacent leads lead opens open onto hatch hatches "
@@ -62,6 +65,7 @@ WORD_CLASSES: dict[str, frozenset[str]] = {
         "attached-to route path way through"),
     # an object being somewhere
     "locate": _words(
+        "positioned stowage stored-in sitting-in tucked-away floating-in hiding hidden rests lodged kept-in inside-of placed-in housed "
         "located location stored store stowed stow kept keep left leave put placed place moved "
         "sitting sits sit lying lies floating found find lives living stashed parked tucked "
         "strapped velcroed secured mounted clipped resting rests packed inside currently now "
@@ -69,25 +73,30 @@ WORD_CLASSES: dict[str, frozenset[str]] = {
         "sitting dropped forgot forgotten lost belongs goes stays stayed ended"),
     # negation and cancelling
     "negation": _words(
+        "nah no-need needn't shouldn't won't wouldn't hold-off off scrap scratch-that "
         "not n't no never don't dont do_not doesn't didn't won't shouldn't mustn't cannot can't "
         "cancel cancelled canceled forget nevermind never-mind skip avoid without stay "
         "scratch scrub disregard ignore belay nope negative none"),
     "question": _words(
+        "whereabout wondering wonder curious confirm verify status report any-idea idea clue "
         "where where's wheres what what's whats which how who whom whose why when whereabouts "
         "tell know seen see show list any anything"),
     "ability": _words(
         "can could able help capable capabilities capability abilities options commands "
         "command functions features skills do does"),
     "social": _words(
+        "hiya howdy yo sup greetings salutations cheerio bravo kudos thx nice-one well-done great-job sweet ace lovely brilliant "
         "thanks thank thx ty cheers appreciate appreciated great good nice well awesome cool "
         "perfect excellent hello hi hey morning evening afternoon night bye goodbye later "
         "welcome sorry roger copy copied wilco ok okay k alright understood acknowledged ack "
         "affirmative lol haha yay wow job work done"),
     "stop": _words(
+        "stand-by standstill hold-up hold-on halt-all quit cut nevermind "
         "stop stops stopping halt halts abort aborts aborting freeze hold holding wait standby "
         "stand pause pausing cease quit kill belay enough"),
     # requests the robot has no skill for
     "unsupported": _words(
+        "photo-of snap selfie zoom stream broadcast sweep mop dust vacuum sanitize charge spray paint draw write read sort organize organise arrange stack unpack pack carry-to move-it deliver-to weigh count hug "
         "photo photos photograph picture pictures pic snapshot image images video film filming "
         "record recording shoot open close shut lock unlock clean cleaning wipe vacuum charge "
         "charging recharge plug unplug dock undock berth sing dance play joke turn switch press "

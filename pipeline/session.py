@@ -20,8 +20,10 @@ capabilities answer without the grounder.
 
 from __future__ import annotations
 
+import logging
 import re
 import time
+import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -45,6 +47,11 @@ _NO = {"no", "n", "nope", "no it is not", "no it isn't", "negative", "it is not"
 #: The world and the station share coordinates when they agree on a capsule's centre to this (m).
 _SAME_FRAME_M = 0.05
 
+
+#: Full details of failures (internal errors, mission failure reasons) go here, never to the operator:
+#: to ``run_dir/session.log`` when the session has a run directory, and to stderr with ``dcg chat --verbose``.
+log = logging.getLogger("pipeline.session")
+log.addHandler(logging.NullHandler())
 
 #: Typed without the grounder: the capabilities answer (``ask_capabilities()``).
 _HELP = {"help", "help me", "help please", "please help"}
@@ -93,8 +100,8 @@ class Turn:
              "reply": self.reply, "reply_kind": self.reply_kind, "realizable": self.realizable,
              "success": self.success, "path": self.path, "question": self.question,
              "timings": self.timings}
-        if self.failure_reason:
-            d["failure_reason"] = self.failure_reason
+        if self.failure_reason:   # its category only; the details are in the run log
+            d["failure_reason"] = self.failure_reason.split(":", 1)[0]
         if self.spec_paths:
             d["spec_paths"] = self.spec_paths
         return d
@@ -134,9 +141,35 @@ class Session:
     def world(self) -> World:
         return self.controller.world
 
+    # --- the log -----------------------------------------------------------------------
+    def log(self, message: str, *, level: int = logging.INFO) -> None:
+        """Record ``message`` in the run log (``run_dir/session.log``) and the ``pipeline.session`` logger."""
+        log.log(level, message)
+        if self.run_dir is not None:
+            try:
+                self.run_dir.mkdir(parents=True, exist_ok=True)
+                with open(self.run_dir / "session.log", "a", encoding="utf-8") as f:
+                    f.write(f"{time.strftime('%Y-%m-%dT%H:%M:%S')} {logging.getLevelName(level)} {message}\n")
+            except OSError:   # the log must never break the conversation
+                pass
+
     # --- the loop ----------------------------------------------------------------------
     def handle(self, utterance: str) -> Turn:
+        """One operator input -> its :class:`Turn`; never raises on what the operator types."""
         t0 = time.perf_counter()
+        try:
+            turn = self._handle(utterance, t0)
+        except Exception as e:   # an internal error: said in words, logged in full
+            self.log(f"internal error on {utterance!r}: {type(e).__name__}: {e}\n{traceback.format_exc()}",
+                     level=logging.ERROR)
+            turn = Turn(utterance=utterance, kind=Kind.UNKNOWN.value, symbols=(),
+                        reply="Sorry, something went wrong inside me while I was working on that, so I did "
+                              "nothing more. The details are in my log.", reply_kind="error")
+            turn.timings["wall_ms"] = round((time.perf_counter() - t0) * 1000.0, 3)
+            self.turns.append(turn)
+        return turn
+
+    def _handle(self, utterance: str, t0: float) -> Turn:
         answer = yes_or_no(utterance) if self.controller.pending_question is not None else None
         if answer is not None:
             reply = self.controller.answer(answer)
@@ -158,6 +191,10 @@ class Session:
         # Only commands, facts and yes/no answers fly: a question, a negation or talk never does.
         if acts and reply.kind == PLAN and reply.controller is not None:
             self._fly(reply, turn)
+        elif acts and reply.kind == PLAN and reply.goal is not None and reply.realizable:
+            # the goal already holds ("I am already in Columbus."): nothing is flown
+            turn.success = True
+            turn.path = list(reply.route)
         turn.timings["wall_ms"] = round((time.perf_counter() - t0) * 1000.0, 3)
         self.turns.append(turn)
         return turn
@@ -178,16 +215,19 @@ class Session:
             return None
         objects = {o.id: world.capsule_of(o.id) for o in world.objects
                    if not o.is_capsule and o.id != world.robot and world.capsule_of(o.id)}
+        holding = [o.id for o in world.objects if world.robot is not None and o.inside == world.robot]
         if self._pose is not None:
             position, attitude = self._pose
             return Simulator(station, mode=self.simulation.flight_mode, faults=self.simulation.faults,
-                             start_position=position, start_attitude=attitude, docked=False, objects=objects)
+                             start_position=position, start_attitude=attitude, docked=False, objects=objects,
+                             holding=holding)
         here = world.robot_capsule
         start = None   # the docked start, when the robot begins in the dock's capsule
         if here is not None and station.capsule_of(station.dock.start) != here:
             start = station.centre(here)
         return Simulator(station, mode=self.simulation.flight_mode, faults=self.simulation.faults,
-                         start_position=start, docked=None if start is None else False, objects=objects)
+                         start_position=start, docked=None if start is None else False, objects=objects,
+                         holding=holding)
 
     def _world_position(self, station: Station, capsule: str,
                         position: Sequence[float]) -> tuple[float, ...] | None:
@@ -232,9 +272,39 @@ class Session:
         if result.success:
             turn.reply += f" Done: I flew {names} in {result.sim_time_s:.0f} s."
         else:
-            turn.reply += f" I could not finish ({result.failure_reason}); I stopped in " \
-                          f"{display_name(self.world, final) if final in self.world else 'transit'}."
+            self.log(f"mission failed on {turn.utterance!r}: {result.failure_reason}", level=logging.WARNING)
+            where = f"I stopped in {display_name(self.world, final)}" if final in self.world \
+                else "I stopped between modules"
+            turn.reply += f" I could not finish: {failure_words(self.world, result)}. {where}."
         if self.save_missions:
             self._missions += 1
             result.save(self.run_dir / "missions" / f"{self._missions:03d}")
 
+
+
+def failure_words(world: World, result: MissionResult) -> str:
+    """Why a mission stopped, in the operator's words (the full reason goes to the log)."""
+    reason = result.failure_reason or ""
+    code = reason.split(":", 1)[0]
+
+    def name(c: str | None) -> str:
+        return display_name(world, c) if c is not None and c in world else (c or "a module").replace("_", " ")
+
+    last = result.moves[-1] if result.moves else None
+    if code == "blocked" and last is not None:
+        return f"the hatch from {name(last.capsule)} to {name(last.target)} is closed"
+    if code == "timeout" and last is not None:
+        return f"I did not reach {name(last.target)} in the time a healthy flight takes"
+    if code == "not_adjacent" and last is not None:
+        return f"I found no hatch from {name(last.capsule)} to {name(last.target)}"
+    if code == "sensor_dropout":
+        return "my sensor that tells me which module I am in stopped working for too long"
+    if code == "keep_in_violation":
+        return "the flight would have taken me too close to the station's walls, so I did not make it"
+    if code == "arrival_mismatch":
+        return "I was not in the module I expected to be in after a move"
+    if code in ("max_steps", "stalled"):
+        return "I was not getting any closer to the goal"
+    if code in ("controller_error", "encoding_error", "command_error"):
+        return "my plan and what I sensed did not fit together (an internal error; the details are in my log)"
+    return "something went wrong during the flight (the details are in my log)"

@@ -331,12 +331,16 @@ class StateController:
                 changed = True
         if changed:
             self._world = world
+        dropped_confirm: Question | None = None
         if self._question is not None and self._question.kind == CONFIRM_MOVE:
+            dropped_confirm = self._question
             self._question, self._suspended = self._suspended, None   # superseded by new input
             self._deferred = None
         prefix = " ".join(texts)
         if acts:
-            return self._command(acts[0], prefix, changed, timings)
+            return self._command(acts[0], prefix, changed, timings, dropped_confirm)
+        if dropped_confirm is not None:
+            prefix = _join(prefix, self._confirm_dropped_text(dropped_confirm))
         if changed and self._session is not None:
             return self._replan(prefix, changed, timings)
         reply = Reply(ACKNOWLEDGED, prefix, world_changed=changed)
@@ -490,9 +494,9 @@ class StateController:
             except WorldError as e:
                 return _Decl("refused", f"I cannot accept that {words}: {e}.")
             if current is not None:
-                q = Question(CONFIRM_MOVE, f"I thought {object_phrase(world, o)} was in "
-                                           f"{object_phrase(world, current)}. Has it moved to "
-                                           f"{object_phrase(world, p)}?",
+                thought = (f"I thought I was holding {object_phrase(world, o)}" if current == world.robot
+                           else f"I thought {object_phrase(world, o)} was in {object_phrase(world, current)}")
+                q = Question(CONFIRM_MOVE, f"{thought}. Has it moved to {object_phrase(world, p)}?",
                              Symbol.make("located", o, p))
                 return _Decl("ask", q.text, question=q)
             self._ruled_out.discard(Symbol.make("located", o, p))
@@ -506,14 +510,33 @@ class StateController:
         return oriented(world, a, b)
 
     # --- commands ------------------------------------------------------------------------
-    def _command(self, sym: Symbol, prefix: str, changed: bool, timings: dict[str, float]) -> Reply:
+    def _command(self, sym: Symbol, prefix: str, changed: bool, timings: dict[str, float],
+                 dropped_confirm: Question | None = None) -> Reply:
         try:
             goal = Goal.from_symbol(sym, self._world)
         except CommandError as e:
             return self._keep_question(Reply(REFUSED, _join(prefix, str(e)), world_changed=changed))
+        # A new command cancels whatever was pending, and says so.
+        notes = [self._confirm_dropped_text(dropped_confirm)] if dropped_confirm is not None else []
+        pending = self._session.goal if self._session is not None else None
+        if pending is not None and pending != goal:
+            notes.append(f"I have dropped the command to {pending.describe(self._world)} and my question "
+                         f"about it.")
+        elif pending is None and self._question is not None and self._question.kind != CONFIRM_MOVE:
+            notes.append("I have dropped my question.")
         self._question = None
+        self._suspended = None
+        self._deferred = None
         self._session = None
-        return self._plan(goal, prefix, changed, timings)
+        return self._plan(goal, _join(prefix, *notes), changed, timings)
+
+    def _confirm_dropped_text(self, q: Question) -> str:
+        """Said when new input supersedes an unanswered "has it moved?" question."""
+        o = q.fact.args[0] if q.fact is not None and q.fact.args else None
+        if not isinstance(o, str) or o not in self._world:
+            return "I have dropped my question."
+        return (f"I have dropped my question and keep {object_phrase(self._world, o)} where I thought it "
+                f"was.")
 
     def _replan(self, prefix: str, changed: bool, timings: dict[str, float]) -> Reply:
         goal = self._session.goal
@@ -527,6 +550,12 @@ class StateController:
 
     def _plan(self, goal: Goal, prefix: str, changed: bool, timings: dict[str, float]) -> Reply:
         world = self._world
+        done = _already_done(world, goal)
+        if done is not None:     # nothing to fly: say so, plan nothing
+            self._session = None
+            self._question = None
+            return Reply(PLAN, _join(prefix, done), world_changed=changed, realizable=True, goal=goal,
+                         route=(world.robot_capsule,) if world.robot_capsule else ())
         t0 = time.perf_counter()
         spec = write_spec(world, goal, encoding=self._encoding_for(world))
         timings["spec_ms"] = _ms(time.perf_counter() - t0)
@@ -670,6 +699,18 @@ def _suggestion(world: World, ids: Sequence[str]) -> str:
 
 def _join(*parts: str) -> str:
     return " ".join(p.strip() for p in parts if p and p.strip())
+
+
+def _already_done(world: World, goal: Goal) -> str | None:
+    """"I am already in Columbus." / "I am already holding the drill." when the goal holds now."""
+    robot = world.robot
+    if robot is None:
+        return None
+    if goal.action == NAVIGATE and world.robot_capsule == goal.target:
+        return f"I am already in {display_name(world, goal.target)}."
+    if goal.action == PICKUP and world[goal.target].inside == robot:
+        return f"I am already holding {object_phrase(world, goal.target)}."
+    return None
 
 
 def _plan_words(world: World, goal: Goal, route: Sequence[str]) -> str:

@@ -13,6 +13,9 @@ scripts and tests can drive it; ``--json`` prints one JSON object per reply,
 with ``kind`` the utterance's kind (action, declarative, question, negated,
 social, stop, unsupported, concept, unknown; ``answer`` for a yes/no),
 ``reply``, ``reply_kind``, ``realizable``, ``success`` and ``path``.
+No internal error text reaches the operator: a failure is said in words and
+logged in full to ``RUN_DIR/session.log`` (with ``--run-dir``) and, with
+``--verbose``, to stderr; ``failure_reason`` in the JSON is its category only.
 World changes persist for the session; ``--save-world FILE`` writes the final
 world model (atomically) when the session ends.
 """
@@ -33,6 +36,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--save-world", metavar="FILE", help="write the world model here when the session ends")
     p.add_argument("--run-dir", metavar="DIR", help="keep specs and mission results here")
     p.add_argument("--no-sim", action="store_true", help="plan but do not fly missions in the simulator")
+    p.add_argument("--verbose", action="store_true",
+                   help="log failures in full (internal errors, why a mission stopped) to stderr")
     p.add_argument("--flight-mode", default="nominal", choices=["nominal", "quiet", "difficult", "precision"])
     p.set_defaults(func=run)
 
@@ -45,6 +50,13 @@ def run(args: argparse.Namespace) -> int:
     from pipeline.session import Session, SimulationOptions
     from train.grounder import Grounder
 
+    if args.verbose:
+        import logging
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+        logger = logging.getLogger("pipeline")
+        logger.addHandler(handler)
+        logger.setLevel(logging.INFO)
     grounder = Grounder.load(args.model)
     world = resolve_world(args.world)
     session = Session(grounder, world, run_dir=args.run_dir,

@@ -138,7 +138,8 @@ class Simulator:
     :mod:`pipeline.sim.faults`); its seed drives the position noise.
     ``start_position``: default the docked start in JEM berth 1 (then
     ``docked`` defaults to True); ``start_attitude`` (x, y, z, w).
-    ``objects``: object id -> the capsule it is in, for pickups.
+    ``objects``: object id -> the capsule it is in, for pickups; ``holding``: objects
+    the robot holds at the start (a later mission of the same session).
     ``end_attitude``: attitude at the end of each capsule move. ``"keep"``
     (default): stay facing along the last leg, no final rotation: a capsule
     command carries a position only. ``"identity"``: rotate to the
@@ -152,6 +153,7 @@ class Simulator:
                  start_attitude: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
                  docked: bool | None = None,
                  objects: Mapping[str, str] | None = None,
+                 holding: Sequence[str] = (),
                  end_attitude: str | Sequence[float] = "keep",
                  rate_hz: float = GNC_RATE_HZ):
         self.station = station or load_station()
@@ -170,7 +172,7 @@ class Simulator:
         unknown = set(self._objects.values()) - set(self.station.capsule_ids)
         if unknown:
             raise ValueError(f"objects placed in unknown capsule(s) {sorted(unknown)}")
-        self._holding: set[str] = set()
+        self._holding: set[str] = set(holding)     # what the robot already holds at the start
         self._end_attitude = self._parse_end_attitude(end_attitude)
         clearance = self.station.keep_in.clearance(self._position[None], cap=1.0)[0]
         if clearance < self.station.collision_radius - 1e-9:

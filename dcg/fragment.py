@@ -378,7 +378,7 @@ class _Parser:
         return _P("PP", b.node.groundings, Word("TO" if w == "to" else "IN", w), b.node)
 
     def _loc_pp(self, i: int) -> tuple[Phrase, str, int]:
-        w = self.expect(i, "in", "inside", "within")
+        self.expect(i, "in", "inside", "within")
         place_np, pid = self.landmark(i + 1)
         p = self.w[pid]
         if not (p.is_capsule or p.type in CONTAINER_TYPES):

@@ -17,7 +17,7 @@ separated by whitespace; ``{}`` is the empty set; no braces means unannotated
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Iterator, Union
 
 from .errors import SymbolSyntaxError, TreeSyntaxError

@@ -9,7 +9,8 @@ tables and writes CSV (and plots) to ``bench/results/`` (or ``--out DIR``, passe
 to every stage as ``$DCG_BENCH_OUT``). They run one after another as separate
 processes so one stage's memory and BDD managers never skew another's figures.
 The combined output goes to ``REPORT.md`` (``REPORT.quick.md``) in that folder,
-with the machine and software versions.
+with the machine and software versions. A ``--quick`` run writes only files
+marked ``.quick`` / ``_quick``, so it never overwrites the full run's CSV and plots.
 """
 
 from __future__ import annotations

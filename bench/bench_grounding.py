@@ -47,6 +47,8 @@ ROOT = HERE.parent
 sys.path.insert(0, str(ROOT))
 
 RESULTS = HERE / "results"
+#: The grounding budget per utterance (the paper-size world), drawn on the latency plots.
+BUDGET_MS = 1.0
 
 
 def _quiet_threads() -> None:
@@ -249,6 +251,8 @@ def main(argv=None) -> int:
         train_rows.append({"examples": n, "runs": len(ok), "train_wall_s_median": wq[0], "train_wall_s_min": wq[1],
                            "train_wall_s_max": wq[2],
                            "train_cpu_s_median": statistics.median(r["train_cpu_s"] for r in ok),
+                           "train_cpu_s_min": min(r["train_cpu_s"] for r in ok),
+                           "train_cpu_s_max": max(r["train_cpu_s"] for r in ok),
                            "featurize_s_median": statistics.median(r["featurize_s"] for r in ok),
                            "fit_s_median": statistics.median(r["fit_s"] for r in ok),
                            "parser_s_median": statistics.median(r["parser_s"] for r in ok),
@@ -311,7 +315,8 @@ def main(argv=None) -> int:
                          "symbols_min": min(actual), "symbols_max": max(actual), "utterances": len(sweep_ex),
                          "repeats": sweep_repeats, "wall_ms_p50": wq[0], "wall_ms_min": wq[1],
                          "wall_ms_max": wq[2], "wall_ms_p95": quantiles(walls)[1],
-                         "cpu_ms_p50": statistics.median(cpus), "root_right": right})
+                         "cpu_ms_p50": statistics.median(cpus), "cpu_ms_min": min(cpus),
+                         "cpu_ms_max": max(cpus), "root_right": right})
         if target >= 1000 and not any(r["measure"].startswith("ground tree, world grown to") for r in rows):
             add(f"ground tree, world grown to {target} symbols: p50", wq[0], "ms wall", len(sweep_ex),
                 f"CPU p50 {statistics.median(cpus):.3f} ms; p95 {quantiles(walls)[1]:.3f}, max {wq[2]:.3f} ms; "
@@ -328,7 +333,8 @@ def main(argv=None) -> int:
         len_rows.append({"words": words, "utterances": len(b), "phrases_mean": statistics.mean(x[2] for x in b),
                          "symbols_mean": statistics.mean(x[3] for x in b), "repeats": repeats,
                          "wall_ms_p50": wq[0], "wall_ms_min": wq[1], "wall_ms_max": wq[2],
-                         "cpu_ms_p50": statistics.median(x[1] for x in b)})
+                         "cpu_ms_p50": statistics.median(x[1] for x in b),
+                         "cpu_ms_min": min(x[1] for x in b), "cpu_ms_max": max(x[1] for x in b)})
     # --- accuracy ----------------------------------------------------------------------
     for split in (("test",) if quick else ("dev", "test", "novel")):
         if split not in corpus.splits:
@@ -402,38 +408,55 @@ def main(argv=None) -> int:
     write_csv(out_dir / f"grounding_symbols{suffix}.csv", sym_rows)
     write_csv(out_dir / f"grounding_length{suffix}.csv", len_rows)
     write_csv(out_dir / f"training_corpus_size{suffix}.csv", train_rows)
+    budget = [{"value": BUDGET_MS, "label": f"budget {BUDGET_MS:g} ms per utterance"}]
+    wall_style = {"color": "0.6", "linestyle": ":", "marker": "."}
     plots = [
         save_plot(out_dir / f"grounding_symbols{suffix}.png",
-                  [{"label": "wall", "x": [r["symbols_median"] for r in sym_rows],
-                    "y": [r["wall_ms_p50"] for r in sym_rows], "lo": [r["wall_ms_min"] for r in sym_rows],
-                    "hi": [r["wall_ms_max"] for r in sym_rows]}],
-                  xlabel="symbols in the world's space", ylabel="grounding latency (ms, median and range)",
-                  title="DCG grounding latency vs symbol-space size", logx=True, logy=True),
+                  [{"label": "CPU (median over utterances, range)", "x": [r["symbols_median"] for r in sym_rows],
+                    "y": [r["cpu_ms_p50"] for r in sym_rows], "lo": [r["cpu_ms_min"] for r in sym_rows],
+                    "hi": [r["cpu_ms_max"] for r in sym_rows]},
+                   {"label": "wall (median)", "x": [r["symbols_median"] for r in sym_rows],
+                    "y": [r["wall_ms_p50"] for r in sym_rows], "style": wall_style}],
+                  xlabel="symbols in the world's space", ylabel="grounding time per utterance (ms)",
+                  title="DCG grounding time vs symbol-space size", logx=True, logy=True, refs=budget,
+                  caption=f"Per utterance the median of {sweep_repeats} repeats (gold trees, warm tables), then "
+                          f"the median and range over the {len(sweep_ex)} utterances. CPU time (this process) "
+                          "is the figure a busy machine does not inflate; wall time for reference."),
         save_plot(out_dir / f"grounding_length{suffix}.png",
-                  [{"label": "wall", "x": [r["words"] for r in len_rows], "y": [r["wall_ms_p50"] for r in len_rows],
-                    "lo": [r["wall_ms_min"] for r in len_rows], "hi": [r["wall_ms_max"] for r in len_rows]}],
-                  xlabel="utterance length (words)", ylabel="grounding latency (ms, median and range)",
-                  title="DCG grounding latency vs utterance length"),
+                  [{"label": "CPU (median over utterances, range)", "x": [r["words"] for r in len_rows],
+                    "y": [r["cpu_ms_p50"] for r in len_rows], "lo": [r["cpu_ms_min"] for r in len_rows],
+                    "hi": [r["cpu_ms_max"] for r in len_rows]},
+                   {"label": "wall (median)", "x": [r["words"] for r in len_rows],
+                    "y": [r["wall_ms_p50"] for r in len_rows], "style": wall_style}],
+                  xlabel="utterance length (words)", ylabel="grounding time per utterance (ms)",
+                  title="DCG grounding time vs utterance length", logy=True, refs=budget,
+                  caption=f"Test split in its own worlds; per utterance the median of {repeats} repeats, then "
+                          "the median and range over the utterances of each length. CPU time plotted, wall "
+                          "time for reference."),
     ]
     ok_train = [r for r in train_rows if "error" not in r]
     if ok_train:
         plots += [
             save_plot(out_dir / f"training_time{suffix}.png",
-                      [{"label": "wall", "x": [r["examples"] for r in ok_train],
-                        "y": [r["train_wall_s_median"] for r in ok_train],
-                        "lo": [r["train_wall_s_min"] for r in ok_train],
-                        "hi": [r["train_wall_s_max"] for r in ok_train]},
-                       {"label": "CPU", "x": [r["examples"] for r in ok_train],
-                        "y": [r["train_cpu_s_median"] for r in ok_train]}],
+                      [{"label": f"CPU (median and range of {train_repeats} runs)" if train_repeats > 1 else "CPU", "x": [r["examples"] for r in ok_train],
+                        "y": [r["train_cpu_s_median"] for r in ok_train],
+                        "lo": [r["train_cpu_s_min"] for r in ok_train],
+                        "hi": [r["train_cpu_s_max"] for r in ok_train]},
+                       {"label": "wall (median)", "x": [r["examples"] for r in ok_train],
+                        "y": [r["train_wall_s_median"] for r in ok_train], "style": wall_style}],
                       xlabel="synthetic training examples", ylabel="training time (s)",
-                      title="DCG training time vs corpus size", logx=True, logy=True),
+                      title="DCG training time vs corpus size", logx=True, logy=True, xticks="data",
+                      caption="Featurising + fitting + the parser, each run in its own child process; CPU "
+                              "time of that process plotted, wall time for reference."),
             save_plot(out_dir / f"training_memory{suffix}.png",
                       [{"label": "max RSS", "x": [r["examples"] for r in ok_train],
                         "y": [r["max_rss_mb_median"] for r in ok_train],
                         "lo": [r["max_rss_mb_min"] for r in ok_train],
                         "hi": [r["max_rss_mb_max"] for r in ok_train]}],
                       xlabel="synthetic training examples", ylabel="peak memory (MB, max RSS)",
-                      title="DCG training peak memory vs corpus size", logx=True),
+                      title="DCG training peak memory vs corpus size", logx=True, xticks="data",
+                      caption=f"Peak resident memory of each run's own process (libraries included); median "
+                              f"and range of {train_repeats} run(s)."),
         ]
     print(f"\nwritten {out} (and grounding_symbols, grounding_length, training_corpus_size CSV; "
           f"{sum(p is not None for p in plots)} plots) in {out_dir}")

@@ -14,8 +14,10 @@ Usage::
     .venv/bin/python bench/bench_simulation.py --quick    # 3 repeats
 
 Prints a markdown table (with the machine and versions), writes CSV and a bar
-chart of the speed factors (``bench_simulation[.quick].png``) to
-``bench/results/`` (or ``$DCG_BENCH_OUT``) and, in a full run, the fidelity
+chart (``bench_simulation.png``; ``bench_simulation_quick.png`` and
+``bench_simulation_quick_*.csv`` for a quick run) to ``bench/results/`` (or
+``$DCG_BENCH_OUT``): each scenario's simulated flight time against the paper's
+204.1 s (a dashed line), and the CPU time a whole mission takes. In a full run, the fidelity
 run's trajectory, summary and top-down plot to ``sim_paper_run/`` there (the
 committed copy in ``bench/results/sim_paper_run/``; quick runs leave it alone).
 """
@@ -31,7 +33,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bench.common import machine_line, results_dir, save_bars, write_csv  # noqa: E402
+from bench.common import machine_line, results_dir, save_bar_panels, write_csv  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results"
 PAPER_RUNS_S = (204.088, 204.312)   # seed paper, Sec. 5: full knowledge and declarative-knowledge runs
@@ -89,6 +91,7 @@ def main(argv: list[str] | None = None) -> int:
             "path": "->".join(result.path), "sim_time_s": round(result.sim_time_s, 3),
             "wall_time_ms": round(wall * 1e3, 2), "wall_min_ms": round(min(walls) * 1e3, 2),
             "cpu_time_ms": round(statistics.median(cpus) * 1e3, 2),
+            "cpu_min_ms": round(min(cpus) * 1e3, 2), "cpu_max_ms": round(max(cpus) * 1e3, 2),
             "speed_factor": round(result.sim_time_s / wall), "samples": len(result.trajectory),
             "vs_paper_pct": round(100 * (result.sim_time_s - paper) / paper, 1) if name.startswith("paper run (nominal")
             else "",
@@ -113,12 +116,24 @@ def main(argv: list[str] | None = None) -> int:
     print("\nSpeed factor = sim time / median wall time of the whole mission (executive, controller, simulator,"
           " 62.5 Hz sampling, keep-in check); the machine load inflates wall times, CPU time is our process only.")
     print("\n" + machine_line())
-    sim = {r["scenario"]: r["sim_time_s"] for r in rows}
-    save_bars(out_dir / f"{name}.png", [r["scenario"] for r in rows], [r["speed_factor"] for r in rows],
-              lo=[sim[r["scenario"]] / (r["wall_time_ms"] / 1e3) for r in rows],
-              hi=[sim[r["scenario"]] / (r["wall_min_ms"] / 1e3) for r in rows],
-              xlabel=f"speed factor (sim time / wall time; median, bar to best of {repeats})",
-              title="Light Astrobee simulator + executive: speed factor")
+    labels = [r["scenario"] + ("" if r["outcome"] == "reached" else f" ({r['outcome']})") for r in rows]
+    save_bar_panels(
+        out_dir / f"{name}.png", labels,
+        [{"values": [r["sim_time_s"] for r in rows], "xlabel": "simulated flight time (s)",
+          "annotate": [f"{r['sim_time_s']:.1f} s" + (f" ({r['vs_paper_pct']:+.1f}%)" if r["vs_paper_pct"] != "" else "")
+                       for r in rows],
+          "refs": [{"value": paper, "label": f"paper: {PAPER_RUNS_S[0]:.1f} s / {PAPER_RUNS_S[1]:.1f} s "
+                                                     "(NASA's simulator)"}],
+          "legend": "lower right"},
+         {"values": [r["cpu_time_ms"] for r in rows], "lo": [r["cpu_min_ms"] for r in rows],
+          "hi": [r["cpu_max_ms"] for r in rows], "color": "tab:gray",
+          "xlabel": f"CPU time per mission (ms; median, range of {repeats})",
+          "annotate": [f"{r['sim_time_s'] / (r['cpu_time_ms'] / 1e3):,.0f}x real time" for r in rows]}],
+        title="Light Astrobee simulator + executive: simulated time against the paper's, and its cost",
+        caption=f"Left: simulated time of each mission; the paper's run took {PAPER_RUNS_S[0]} s and "
+                f"{PAPER_RUNS_S[1]} s in NASA's simulator (the JEM -> Cupola route has no paper figure). Right: "
+                "CPU time of the whole mission (executive, route controller, simulator, 62.5 Hz sampling, "
+                "keep-in check), this process only; the label is simulated time / CPU time.")
     print(f"\nCSV: {out_dir / f'{name}_{stamp}.csv'}; plot {out_dir / f'{name}.png'}", file=sys.stderr)
     fidelity = rows[0]
     # faster than 1000x real time: on the best of the repeats (quick: on CPU time, so that a loaded

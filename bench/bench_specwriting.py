@@ -15,8 +15,12 @@ against binary side by side with their ratio; the machine and versions) and
 writes two CSV files into ``bench/results/`` (or ``$DCG_BENCH_OUT``, or
 ``--out``): ``specwriting_<stamp>.csv`` (one row per size and encoding) and
 ``specwriting_<stamp>_raw.csv`` (every measurement), plus
-``specwriting_latest.csv`` and the plot ``specwriting.png`` (``.quick`` in quick
-mode).
+``specwriting_latest.csv`` and the plot ``specwriting.png``; a ``--quick`` run
+writes ``specwriting_quick_<stamp>.csv``, ``specwriting_quick_<stamp>_raw.csv``,
+``specwriting_quick_latest.csv`` and ``specwriting.quick.png`` instead, so it
+never overwrites the full figures. The plot draws the paper's spec-writing time
+(2.0 s for 3 capsules) as a dashed reference line and slugs' synthesis time in
+the paper (2.1 ms realizability + 2.0 ms strategy) as a marker.
 
 Synthesis gets a time budget per (size, encoding) cell; once a single
 synthesis takes longer than ``--max-run-s`` the larger sizes of that encoding
@@ -37,12 +41,17 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bench.common import machine_line, results_dir, save_plot, write_csv  # noqa: E402
+from bench.common import machine_line, quick_name, results_dir, save_plot, write_csv  # noqa: E402
 from dcg.symbols import Symbol  # noqa: E402
 from pipeline.repair import ranked_repairs  # noqa: E402
 from pipeline.specwriter import BINARY, ONE_HOT, Goal, random_station, write_spec  # noqa: E402
 
 DEFAULT_SIZES = (3, 5, 10, 20, 30, 50, 100, 200)
+#: The seed paper (3 capsules): writing the specification took 2.0 s; slugs' realizability and
+#: strategy 2.1 ms + 2.0 ms.
+PAPER_SPEC_MS = 2000.0
+PAPER_SLUGS_MS = 2.1 + 2.0
+PAPER_CAPSULES = 3
 
 
 def quartiles(xs: list[float]) -> tuple[float, float, float]:
@@ -179,15 +188,24 @@ def main(argv: list[str] | None = None) -> int:
         series.append({"label": f"synthesis, {enc}", "x": [r["capsules"] for r in ok],
                        "y": [r["synth_ms_median"] for r in ok], "lo": [r["synth_ms_p25"] for r in ok],
                        "hi": [r["synth_ms_p75"] for r in ok]})
+    refs = [{"value": PAPER_SPEC_MS, "label": f"paper: spec writing {PAPER_SPEC_MS / 1000:.1f} s "
+                                                f"({PAPER_CAPSULES} capsules)"},
+            {"point": (PAPER_CAPSULES, PAPER_SLUGS_MS),
+             "label": f"paper: slugs synthesis {PAPER_SLUGS_MS:.1f} ms ({PAPER_CAPSULES} capsules)"}]
     save_plot(args.out / f"specwriting{suffix}.png", series, xlabel="capsules",
-              ylabel="ms (median, IQR)", title="Spec writing and GR(1) synthesis vs station size",
-              logx=True, logy=True)
+              ylabel="time (ms, wall)", title="Spec writing and GR(1) synthesis vs station size",
+              logx=True, logy=True, refs=refs, xticks="data",
+              caption=f"Median and interquartile range over {args.seeds} random station(s) per size x "
+                      f"{args.write_repeats} writings / {args.synth_repeats} synthesis run(s) each (wall clock; "
+                      "synthesis = realizability + strategy on a fresh BDD manager). Dashed: the paper's spec "
+                      "writing time, the budget to beat; marker: slugs' synthesis time in the paper.")
     stamp = time.strftime("%Y%m%d-%H%M%S")
-    summary = args.out / f"specwriting_{stamp}.csv"
-    for target in (summary, args.out / "specwriting_latest.csv"):
+    stem = quick_name("specwriting", args.quick)
+    summary = args.out / f"{stem}_{stamp}.csv"
+    for target in (summary, args.out / f"{stem}_latest.csv"):
         write_csv(target, rows, list(rows[0]))
-    write_csv(args.out / f"specwriting_{stamp}_raw.csv", raw, ["capsules", "seed", "encoding", "measure", "value"])
-    print(f"\nwrote {summary} (and _raw.csv, specwriting_latest.csv, specwriting{suffix}.png)")
+    write_csv(args.out / f"{stem}_{stamp}_raw.csv", raw, ["capsules", "seed", "encoding", "measure", "value"])
+    print(f"\nwrote {summary} (and _raw.csv, {stem}_latest.csv, specwriting{suffix}.png)")
     return 0
 
 

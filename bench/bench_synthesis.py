@@ -17,7 +17,12 @@ Usage::
     .venv/bin/python bench/bench_synthesis.py                # + AMBA 3..5
     .venv/bin/python bench/bench_synthesis.py --specs amba_3 amba_4 --repeats 3
 
-Writes a markdown table to stdout and CSV to ``bench/results/`` (or ``$DCG_BENCH_OUT``).
+Writes a markdown table to stdout and, to ``bench/results/`` (or ``$DCG_BENCH_OUT``),
+``bench_synthesis_<stamp>.csv``, ``bench_synthesis_latest.csv`` and the plot
+``bench_synthesis.png``: our realizability CPU time per spec (median, range) as
+bars against slugs' recorded time (a dashed mark per spec: the time to beat)
+and omega's CPU time. A ``--quick`` run writes ``bench_synthesis_quick_*.csv``
+and ``bench_synthesis_quick.png`` instead, never the full run's files.
 """
 
 from __future__ import annotations
@@ -174,6 +179,32 @@ def _fmt(values: list[float] | None) -> str:
     return f"{med:.3f} ({min(values):.3f}..{max(values):.3f})"
 
 
+def plot(path: Path, plot_rows: list[dict], repeats: int) -> Path | None:
+    """Our realizability CPU time per spec against slugs' recorded time (the dashed mark) and omega's."""
+    sys.path.insert(0, str(ROOT))
+    from bench.common import save_bar_panels
+
+    timed = [r for r in plot_rows if r["cpu"]]
+    if not timed:
+        return None
+    med = [statistics.median(r["cpu"]) for r in timed]
+    ratios = [f"{m / r['slugs']:.2f}x slugs" if r["slugs"] else "" for m, r in zip(med, timed)]
+    panel = {"values": med, "lo": [min(r["cpu"]) for r in timed], "hi": [max(r["cpu"]) for r in timed],
+             "label": "ours, CPU (median, range)", "logx": True, "annotate": ratios,
+             "xlabel": "realizability time (s; log scale)",
+             "marks": {"label": "slugs (its recorded time): the time to beat",
+                       "values": [r["slugs"] for r in timed]}}
+    if any(r["omega"] for r in timed):
+        panel["points"] = {"label": "omega, CPU (median)",
+                           "values": [statistics.median(r["omega"]) if r["omega"] else None for r in timed]}
+    labels = [r["spec"].replace(".slugsin", "") + ("" if r["realizable"] else " (unrealizable)") for r in timed]
+    return save_bar_panels(path, labels, [panel], title="GR(1) realizability: ours against slugs" + (" and omega" if "points" in panel else ""),
+                           caption=f"Ours: parse + BDD build + realizability fixpoint on a fresh BDD manager, CPU "
+                                   f"time of its own process, median and range of {repeats} run(s); the label "
+                                   "is ours / slugs. slugs: its time from the reference's expected.tsv (CPU, "
+                                   "this kind of machine). The goal is 0.8x slugs' time.")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="baby_network, the 3-capsule robot spec and amba_2")
@@ -203,7 +234,7 @@ def main(argv: list[str] | None = None) -> int:
     except ImportError:
         have_omega = False
 
-    rows = []
+    rows, plot_rows = [], []
     for name in names:
         ours = run_worker(name, "ours", repeats, args.timeout)
         s_time, s_mem = slugs.get(name, (None, None))
@@ -227,6 +258,9 @@ def main(argv: list[str] | None = None) -> int:
             "omega_agrees": (om.get("realizable") == ours.get("realizable")) if "realizable" in om else "-",
         }
         rows.append(row)
+        plot_rows.append({"spec": name, "cpu": ours.get("realizability_cpu") or [],
+                          "wall": ours.get("realizability") or [], "slugs": s_time,
+                          "omega": om.get("realizability_cpu") or [], "realizable": ours.get("realizable")})
         print(f"# {name}: ours {row['ours_realizability_s']} s, slugs {row['slugs_s']} s, "
               f"omega {row['omega_s']}", file=sys.stderr, flush=True)
 
@@ -239,12 +273,14 @@ def main(argv: list[str] | None = None) -> int:
         print("| " + " | ".join(str(row[c]) for c in cols) + " |")
     RESULTS.mkdir(parents=True, exist_ok=True)
     stamp = time.strftime("%Y%m%d-%H%M%S")
-    for target in (RESULTS / f"bench_synthesis_{stamp}.csv", RESULTS / "bench_synthesis_latest.csv"):
+    stem = "bench_synthesis_quick" if args.quick else "bench_synthesis"
+    for target in (RESULTS / f"{stem}_{stamp}.csv", RESULTS / f"{stem}_latest.csv"):
         with open(target, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=cols)
             w.writeheader()
             w.writerows(rows)
-    print(f"\nCSV: {RESULTS / f'bench_synthesis_{stamp}.csv'}", file=sys.stderr)
+    plot(RESULTS / f"{stem}.png", plot_rows, repeats)
+    print(f"\nCSV: {RESULTS / f'{stem}_{stamp}.csv'}; plot {RESULTS / f'{stem}.png'}", file=sys.stderr)
     return 0
 
 

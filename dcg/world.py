@@ -12,6 +12,10 @@ A world is read from YAML::
       - {id: laptop, type: laptop, in: jem, position: [11.0, -5.0, 4.8]}
     connections:
       - [jem, harmony]
+    station: my_station.yaml                  # optional: the simulator's geometry (relative to this file)
+
+A capsule's ``size`` ([x, y, z], metres) is the size of its keep-in box when
+the simulator derives the station's geometry from the world (no ``station``).
 
 Worlds are immutable: declarations produce a new world with
 :meth:`World.with_connection` or :meth:`World.with_location`; a flown mission
@@ -39,7 +43,7 @@ from .errors import WorldError
 CAPSULE = "capsule"
 ROBOT = "robot"
 
-_WORLD_KEYS = {"name", "frame", "robot", "objects", "connections", "description"}
+_WORLD_KEYS = {"name", "frame", "robot", "objects", "connections", "description", "station"}
 _OBJECT_KEYS = {"id", "type", "names", "position", "in", "size", "pickable", "description"}
 _AXES = {"+x": (1, 0, 0), "-x": (-1, 0, 0), "+y": (0, 1, 0), "-y": (0, -1, 0),
          "+z": (0, 0, 1), "-z": (0, 0, -1)}
@@ -99,6 +103,7 @@ class World:
     robot: str | None = None
     frame: Frame = field(default_factory=Frame)
     source: str = "<memory>"
+    station: str | None = None      # a station geometry file for the simulator (None: derived)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_by_id", {o.id: o for o in self.objects})
@@ -244,6 +249,8 @@ class World:
             out["robot"] = self.robot
         out["objects"] = [obj(o) for o in self.objects]
         out["connections"] = [list(c) for c in sorted(self.connections)]
+        if self.station is not None:
+            out["station"] = self.station
         return out
 
     def save(self, path: str | os.PathLike) -> None:
@@ -385,8 +392,15 @@ def world_from_dict(data: Mapping[str, Any], source: str = "<memory>") -> World:
     robot = data.get("robot")
     if robot is not None and not isinstance(robot, str):
         raise _err(source, "robot", "must be the id of the robot object")
+    station = data.get("station")
+    if station is not None:
+        if not isinstance(station, str) or not station.strip():
+            raise _err(source, "station", "must be the path of a station geometry file")
+        here = Path(source).parent / station
+        if not Path(station).is_absolute() and source[:1] != "<" and here.is_file():
+            station = str(here)      # relative to the world file
     world = World(name=name, objects=tuple(objects), connections=frozenset(conns),
-                  robot=robot, frame=frame, source=source)
+                  robot=robot, frame=frame, source=source, station=station)
     return validate_world(world, raw_connections=conns)
 
 

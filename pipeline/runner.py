@@ -13,15 +13,21 @@
 
 Everything is one mlflow parent run with a child run per stage (local sqlite
 store unless ``MLFLOW_TRACKING_URI`` says otherwise); a stage that fails marks
-its run and the parent FAILED.
+its run and the parent FAILED. Every run carries the standard tags and a
+description (:func:`pipeline.tracking.run_tags`); the train run logs the grounder
+as an mlflow pyfunc model (:mod:`pipeline.mlflow_model`); the parent run keeps the
+summary tables that ``dcg run`` prints as ``summary.md`` and ``tables/*.csv``
+(:func:`write_tables`) beside ``report.json``.
 """
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import time
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
 from dcg.config import load_config
 from dcg.world import atomic_write_text, repo_root
@@ -47,7 +53,9 @@ def _in_repo(path: str) -> Path:
     return p if p.is_absolute() else repo_root() / p
 
 
-def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print) -> dict[str, Any]:
+def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print, *,
+                 source: str | Path | None = None, overrides: Sequence[str] = ()) -> dict[str, Any]:
+    """Run the main job; ``source`` and ``overrides``: the pipeline config's file and ``--set``s (run tags)."""
     import mlflow
 
     from dcg.corpus import load_corpus
@@ -64,12 +72,23 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print) -> 
     out = _in_repo(cfg["output_dir"]) / time.strftime("%Y%m%d-%H%M%S")
     report: dict[str, Any] = {"model_dir": str(model_dir), "output_dir": str(out)}
     uri = cfg["mlflow"]["tracking_uri"]
+    corpus_path = resolve_path(tcfg["corpus"]["path"])
+    train_source = resolve_path(cfg["train_config"])
+    stage = {"config": train_source, "overrides": cfg["train_overrides"], "corpus": corpus_path}
     with tracking.run(cfg["mlflow"]["experiment"], run_name="pipeline", tracking_uri=uri,
-                      tags={"command": "run"}) as parent:
+                      tags={"command": "run"}, kind="pipeline", config=source, overrides=overrides,
+                      corpus=corpus_path,
+                      description=f"dcg run: {cfg['description'] or 'the main job'} (train the grounder, "
+                                  f"evaluate it on the blind sets and the corpus splits, fly the paper's "
+                                  f"scenarios); the summary tables are this run's summary.md and "
+                                  f"tables/*.csv.") as parent:
         tracking.log_config(cfg, "pipeline.yaml")
-        corpus = load_corpus(resolve_path(tcfg["corpus"]["path"]))
+        corpus = load_corpus(corpus_path)
         # 1. train
-        with tracking.run(cfg["mlflow"]["experiment"], run_name="train", tracking_uri=uri, nested=True):
+        with tracking.run(cfg["mlflow"]["experiment"], run_name="train", tracking_uri=uri, nested=True,
+                          kind="train", **stage,
+                          description=f"Train the grounder; model {model_dir}, logged as the pyfunc "
+                                      f"model 'grounder'."):
             tracking.log_config(tcfg)
             examples = select_examples(corpus, tcfg["corpus"]["train_splits"], tcfg["corpus"], tcfg["seed"],
                                        tcfg["corpus"]["train_fraction"])
@@ -79,7 +98,13 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print) -> 
             grounder.save(model_dir)
             mlflow.log_metrics({"train_time_s": tr.train_s, "n_examples": tr.n_examples,
                                 "n_features": tr.n_features, "train_root_accuracy": acc})
-            tracking.log_dir(model_dir, artifact_path="model")
+            mlflow.set_tags({"dcg.corpus.hash": tr.corpus_hash, "corpus_hash": tr.corpus_hash,
+                             "dcg.model_dir": str(model_dir)})
+            from .mlflow_model import log_grounder
+
+            log_grounder(model_dir, metadata={"dcg.corpus.hash": tr.corpus_hash,
+                                              "dcg.config": tracking.display_path(train_source),
+                                              "dcg.git.commit": (tracking.git_commit() or ("",))[0]})
         report["train"] = {"examples": tr.n_examples, "phrases": tr.n_phrases, "features": tr.n_features,
                            "train_time_s": round(tr.train_s, 3), "train_root_accuracy": round(acc, 4)}
         log(f"trained on {tr.n_examples} examples in {tr.train_s:.2f} s -> {model_dir}")
@@ -91,7 +116,10 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print) -> 
         for name in cfg["evaluate"]["meaning_sets"]:
             path = resolve_path(tcfg["corpus"]["path"]) / "free" / f"{name}.jsonl"
             with tracking.run(cfg["mlflow"]["experiment"], run_name=f"evaluate:{name}", tracking_uri=uri,
-                              nested=True):
+                              nested=True, kind="evaluate", **stage,
+                              tags={"dcg.split": name, "dcg.parsed": "true"},
+                              description=f"Evaluate the grounder on the blind meaning set {name} "
+                                          f"(raw text): right / not understood / acted on wrongly."):
                 mexs = load_meaning_set(path)
                 recs = evaluate_meanings(grounder, mexs)
                 summary = rates(recs)
@@ -112,7 +140,11 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print) -> 
             for parsed in ([False, True] if cfg["evaluate"]["parsed"] else [False]):
                 name = f"{split}{' (parsed)' if parsed else ''}"
                 with tracking.run(cfg["mlflow"]["experiment"], run_name=f"evaluate:{name}", tracking_uri=uri,
-                                  nested=True):
+                                  nested=True, kind="evaluate", **stage,
+                                  tags={"dcg.split": split, "dcg.parsed": str(parsed).lower()},
+                                  description=f"Evaluate the grounder on the {split} split "
+                                              f"({'parsed from raw text' if parsed else 'annotated trees'}): "
+                                              f"root and complete-tree accuracy, latency."):
                     records, _ = evaluate_examples(grounder, exs, parse=parsed)
                     summary = summarize(records, seed=tcfg["seed"])
                     mlflow.log_params({"split": split, "parsed": parsed})
@@ -126,7 +158,9 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print) -> 
         scfg = load_scenario_config(resolve_path(cfg["scenarios"]),
                                     [f"model.dir={model_dir}", f"output_dir={out / 'scenarios'}",
                                      f"mlflow.experiment={cfg['mlflow']['experiment']}"])
-        with tracking.run(cfg["mlflow"]["experiment"], run_name="scenarios", tracking_uri=uri, nested=True):
+        with tracking.run(cfg["mlflow"]["experiment"], run_name="scenarios", tracking_uri=uri, nested=True,
+                          kind="scenarios", config=resolve_path(cfg["scenarios"]),
+                          description="The paper's three demonstrations flown with the trained model."):
             tracking.log_config({k: v for k, v in scfg.items() if not k.startswith("_")}, "scenario.yaml")
             results = run_scenario_file(scfg, use_mlflow=False, log=log)
             for r in results:
@@ -138,9 +172,65 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print) -> 
         report["all_as_expected"] = all(r.as_expected is not False for r in results)
         mlflow.log_metric("scenarios_as_expected", float(report["all_as_expected"]))
         report["mlflow_run_id"] = parent.info.run_id
+        report["mlflow_ui"] = {"command": tracking.ui_command(uri),
+                               "url": tracking.ui_url(parent.info.run_id)}
         atomic_write_text(out / "report.json", json.dumps(report, indent=2, default=str))
         tracking.log_json(report, "report.json")
+        for name in write_tables(report, out):
+            mlflow.log_artifact(str(out / name), artifact_path=str(Path(name).parent) if "/" in name else None)
     return report
+
+
+def report_tables(report: Mapping[str, Any]) -> dict[str, list[dict[str, Any]]]:
+    """The summary tables of :func:`format_report` as rows (one dict per row), by CSV file name."""
+    def interval(prefix: str, v: Mapping[str, Any]) -> dict[str, Any]:
+        return {prefix: v["value"], f"{prefix}_low": v["low"], f"{prefix}_high": v["high"],
+                **({f"{prefix}_k": v["k"], f"{prefix}_n": v["n"]} if "k" in v else {})}
+
+    blind = []
+    for name, s in report.get("free", {}).items():
+        row: dict[str, Any] = {"set": name, "utterances": s["n"]}
+        for key in ("in_scope_right", "in_scope_not_understood", "in_scope_acted_wrongly",
+                    "acted_wrongly", "out_of_scope_not_acted"):
+            if key in s:
+                row.update(interval(key, s[key]))
+        blind.append(row)
+    splits = []
+    for name, s in report.get("evaluation", {}).items():
+        lat = s["latency"]
+        splits.append({"split": name, "examples": s["n"], **interval("root_accuracy", s["root_accuracy"]),
+                       **interval("tree_accuracy", s["tree_accuracy"]),
+                       "latency_p50_ms": lat["p50_ms"]["value"], "latency_p95_ms": lat["p95_ms"]["value"]})
+    scenarios = []
+    for sc in report.get("scenarios", []):
+        scenarios.append({"scenario": sc["name"], "world": sc.get("world", ""), "realizable": sc["realizable"],
+                          "success": sc["success"], "path": " > ".join(sc.get("path") or []),
+                          **{k: v for k, v in (sc.get("timings") or {}).items()},
+                          "as_expected": sc.get("as_expected")})
+    return {"tables/blind_sets.csv": blind, "tables/corpus_splits.csv": splits, "tables/scenarios.csv": scenarios}
+
+
+def _csv(rows: Sequence[Mapping[str, Any]]) -> str:
+    columns: list[str] = []
+    for r in rows:
+        columns += [k for k in r if k not in columns]
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return buf.getvalue()
+
+
+def write_tables(report: Mapping[str, Any], out: Path) -> list[str]:
+    """Write ``summary.md`` (what ``dcg run`` prints) and ``tables/*.csv`` under ``out``;
+    returns their paths relative to ``out``."""
+    written = ["summary.md"]
+    atomic_write_text(out / "summary.md", format_report(report) + "\n")
+    for name, rows in report_tables(report).items():
+        (out / name).parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out / name, _csv(rows))
+        written.append(name)
+    return written
 
 
 def format_report(report: Mapping[str, Any]) -> str:
@@ -166,7 +256,8 @@ def format_report(report: Mapping[str, Any]) -> str:
               "", "## The paper's scenarios", "", report["scenario_table"], ""]
     for s in report["scenarios"]:
         lines.append(f"- {s['name']}: " + " / ".join(f"\"{t['utterance']}\" -> {t['reply']}" for t in s["turns"]))
+    ui = report.get("mlflow_ui") or {"command": "mlflow ui --backend-store-uri sqlite:///mlruns/mlflow.db"}
     lines += ["", f"Model: {report['model_dir']}; results: {report['output_dir']}; "
-                  f"mlflow run {report['mlflow_run_id']} "
-                  f"(open with: mlflow ui --backend-store-uri sqlite:///mlruns/mlflow.db)"]
+                  f"mlflow run {report['mlflow_run_id']} (open with: {ui['command']}"
+                  + (f", then {ui['url']}" if ui.get("url") else "") + ")"]
     return "\n".join(lines)

@@ -35,9 +35,10 @@ from dcg.symbols import Symbol
 from dcg.world import World
 
 from .executive import ExecutiveConfig, MissionResult, run_mission
-from .sim.geometry import Station, load_station
+from .sim.derive_station import station_from_world
+from .sim.geometry import Station, StationError, load_station
 from .sim.simulator import Simulator
-from .specwriter import display_name
+from .specwriter import display_name, object_phrase
 from .state_controller import PLAN, QUESTION, StateController, kind_of
 
 _YES = {"yes", "y", "yeah", "yep", "yes it is", "correct", "affirmative", "it is", "right", "true",
@@ -136,6 +137,7 @@ class Session:
         self.turns: list[Turn] = []
         self._pose: tuple[tuple[float, ...], tuple[float, ...]] | None = None   # after the last mission
         self._missions = 0
+        self._derived: tuple[Any, Station] | None = None     # (world geometry key, derived station)
 
     @property
     def world(self) -> World:
@@ -201,7 +203,22 @@ class Session:
 
     # --- missions ----------------------------------------------------------------------
     def _station(self) -> Station:
-        return self.simulation.station or load_station()
+        """The station the next mission flies in.
+
+        The simulation's own station if one was given; else the station file the world names;
+        else the ISS (``configs/station/iss.yaml``) when every capsule of the world is one of its
+        modules; else a station derived from the world (:func:`pipeline.sim.derive_station.station_from_world`),
+        with a hatch for every connection the robot knows.
+        Raises :class:`~pipeline.sim.geometry.StationError` when none can be had.
+        """
+        if self.simulation.station is not None:
+            return self.simulation.station
+        world = self.world
+        key = (tuple((c, world[c].position, world[c].size) for c in world.capsule_ids),
+               tuple(sorted(world.connections)), world.station)
+        if self._derived is None or self._derived[0] != key:
+            self._derived = (key, station_for(world))
+        return self._derived[1]
 
     def _simulator(self) -> Simulator | None:
         """A simulator for the next mission, starting where the last one ended.
@@ -211,8 +228,9 @@ class Session:
         """
         station = self._station()
         world = self.world
-        if any(c not in station.capsules for c in world.capsule_ids):
-            return None
+        missing = [c for c in world.capsule_ids if c not in station.capsules]
+        if missing:
+            raise StationError(f"the station {station.name} has no geometry for {', '.join(missing)}")
         objects = {o.id: world.capsule_of(o.id) for o in world.objects
                    if not o.is_capsule and o.id != world.robot and world.capsule_of(o.id)}
         holding = [o.id for o in world.objects if world.robot is not None and o.inside == world.robot]
@@ -243,9 +261,13 @@ class Session:
     def _fly(self, reply: Any, turn: Turn) -> None:
         if not self.simulation.enabled:
             return
-        sim = self._simulator()
-        if sim is None:
-            turn.reply += " (I cannot fly this in the simulator: its station has no geometry for these capsules.)"
+        try:
+            sim = self._simulator()
+        except StationError as e:
+            self.log(f"no station to fly {turn.utterance!r} in: {e}", level=logging.WARNING)
+            turn.reply += f" But I cannot fly this in the simulator: {e}."
+            turn.success = False
+            turn.failure_reason = "no_station: " + str(e)
             return
         steps = self.simulation.max_steps or 4 * len(self.world.capsule_ids) + 10
         result = run_mission(reply.controller, reply.encoding, sim, reply.mission_goal,
@@ -269,8 +291,16 @@ class Session:
             if obj in self.world:   # what the robot holds is where the robot is
                 self.controller.set_world(self.world.with_position(obj, self.world[self.world.robot].position))
         names = " → ".join(display_name(self.world, c) for c in result.path)
+        self.log(f"mission on {turn.utterance!r}: success={result.success} path={result.path} "
+                 f"sim_time_s={result.sim_time_s:.1f}")
         if result.success:
-            turn.reply += f" Done: I flew {names} in {result.sim_time_s:.0f} s."
+            goal = getattr(reply, "goal", None)
+            if goal is not None and goal.action == "pickup" and goal.target in self.world:
+                what = object_phrase(self.world, goal.target)
+                turn.reply += (f" Done: I flew {names} in {result.sim_time_s:.0f} s and picked up {what}."
+                               if len(result.path) > 1 else f" Done: I picked up {what}.")
+            else:
+                turn.reply += f" Done: I flew {names} in {result.sim_time_s:.0f} s."
         else:
             self.log(f"mission failed on {turn.utterance!r}: {result.failure_reason}", level=logging.WARNING)
             where = f"I stopped in {display_name(self.world, final)}" if final in self.world \
@@ -280,6 +310,17 @@ class Session:
             self._missions += 1
             result.save(self.run_dir / "missions" / f"{self._missions:03d}")
 
+
+
+def station_for(world: World) -> Station:
+    """The station a world is flown in: the file it names, else the ISS when every capsule is one
+    of its modules, else one derived from the world (see :meth:`Session._station`)."""
+    if world.station is not None:
+        return load_station(world.station)
+    iss = load_station()
+    if all(c in iss.capsules for c in world.capsule_ids):
+        return iss
+    return station_from_world(world)
 
 
 def failure_words(world: World, result: MissionResult) -> str:

@@ -2,22 +2,56 @@
 
 Without ``MLFLOW_TRACKING_URI`` (or a config's ``mlflow.tracking_uri``), runs
 go to a local SQLite store inside the checkout, ``mlruns/mlflow.db``, with
-artifacts under ``mlruns/artifacts``: no server. ``mlflow ui --backend-store-uri
+artifacts under ``mlruns/artifacts`` (for any sqlite store, an ``artifacts``
+folder beside its database file): no server. ``mlflow ui --backend-store-uri
 sqlite:///mlruns/mlflow.db`` opens it. A run whose body raises is ended with
 status FAILED (mlflow's context manager does this), so a crash never leaves a
 run looking finished.
+
+Every experiment this module creates or first uses is tagged
+``mlflow.experimentKind=custom_model_development`` (:data:`EXPERIMENT_KIND`), the
+tag the mlflow 3 UI reads and writes for an experiment's type, "Machine learning"
+rather than "GenAI apps & agents". (mlflow 3.18's UI also keeps a per-browser
+switch, "GenAI" / "Machine learning" in its sidebar, which wins over the tag; the
+link :func:`ui_url` prints opens the experiment with ``?workflowType=machine_learning``.)
+
+Every run gets the standard tags of :func:`run_tags` (``dcg.kind``, ``dcg.config``,
+``dcg.corpus``, ``dcg.corpus.version``, the git commit as
+``mlflow.source.git.commit``) and a description (``mlflow.note.content``, the
+run page's "Description"); :func:`defaults` supplies them to runs started by code
+that does not know them (``dcg scenario`` sets the config name for the scenario
+runner). Nothing here imports mlflow until a run is started.
 """
 
 from __future__ import annotations
 
 import contextlib
+import contextvars
+import functools
+import hashlib
 import json
 import logging
 import os
+import subprocess
 from pathlib import Path
-from typing import Any, Iterator, Mapping
+from typing import Any, Iterable, Iterator, Mapping, Sequence
 
 from dcg.world import repo_root
+
+#: the experiment tag the mlflow 3 UI reads for an experiment's type
+EXPERIMENT_KIND_TAG = "mlflow.experimentKind"
+#: its value for model training ("Machine learning" in the UI; "genai_development" is the GenAI view)
+EXPERIMENT_KIND = "custom_model_development"
+#: the run and experiment tag the UI shows as the description
+NOTE_TAG = "mlflow.note.content"
+GIT_COMMIT_TAG = "mlflow.source.git.commit"
+EXPERIMENT_DESCRIPTIONS = {
+    "dcg-pipeline": "`dcg run`: train, evaluate (blind sets, corpus splits), the paper's scenarios. "
+                    "One parent run per job; the summary tables are its summary.md and tables/*.csv.",
+    "dcg-train": "`dcg train` runs (the grounder is logged as the pyfunc model 'grounder') and "
+                 "`dcg evaluate` runs of the models they wrote.",
+    "dcg-scenarios": "`dcg scenario` runs: words -> grounding -> GR(1) -> flight.",
+}
 
 
 def default_tracking_uri() -> str:
@@ -36,32 +70,193 @@ def _quiet_mlflow() -> None:
 
 
 def setup(experiment: str, tracking_uri: str | None = None):
-    """Point mlflow at the store and experiment; returns the mlflow module."""
+    """Point mlflow at the store and experiment; returns the mlflow module.
+
+    A new experiment is created marked as model training (:data:`EXPERIMENT_KIND`);
+    an existing one without a kind gets it now (a kind chosen in the UI is kept).
+    """
     import mlflow
 
     _quiet_mlflow()
     uri = resolve_tracking_uri(tracking_uri)
     mlflow.set_tracking_uri(uri)
-    if mlflow.get_experiment_by_name(experiment) is None:
+    found = mlflow.get_experiment_by_name(experiment)
+    if found is None:
+        # artifacts beside a sqlite store (mlflow's default would be ./mlruns under the cwd)
         artifact_location = None
-        if uri.startswith("sqlite:///") and "MLFLOW_TRACKING_URI" not in os.environ:
+        if uri.startswith("sqlite:///"):
             artifact_location = (Path(uri[len("sqlite:///"):]).parent / "artifacts" / experiment).as_uri()
+        tags = {EXPERIMENT_KIND_TAG: EXPERIMENT_KIND}
+        if experiment in EXPERIMENT_DESCRIPTIONS:
+            tags[NOTE_TAG] = EXPERIMENT_DESCRIPTIONS[experiment]
         try:
-            mlflow.create_experiment(experiment, artifact_location=artifact_location)
+            mlflow.create_experiment(experiment, artifact_location=artifact_location, tags=tags)
         except Exception:  # created concurrently by another worker
-            if mlflow.get_experiment_by_name(experiment) is None:
+            found = mlflow.get_experiment_by_name(experiment)
+            if found is None:
                 raise
+    if found is not None and EXPERIMENT_KIND_TAG not in found.tags:
+        mlflow.MlflowClient().set_experiment_tag(found.experiment_id, EXPERIMENT_KIND_TAG, EXPERIMENT_KIND)
     mlflow.set_experiment(experiment)
     return mlflow
+
+
+def ui_url(run_id: str | None = None, experiment: str | None = None, host: str = "http://127.0.0.1:5000") -> str:
+    """The mlflow UI's address of a run (or an experiment), in its model-training view."""
+    import mlflow
+
+    if run_id is not None:
+        exp_id = mlflow.get_run(run_id).info.experiment_id
+        return f"{host}/#/experiments/{exp_id}/runs/{run_id}?workflowType=machine_learning"
+    exp = mlflow.get_experiment_by_name(experiment or "")
+    where = f"experiments/{exp.experiment_id}" if exp is not None else "experiments"
+    return f"{host}/#/{where}?workflowType=machine_learning"
+
+
+def ui_command(tracking_uri: str | None = None) -> str:
+    """The shell command that opens this store in the mlflow UI."""
+    uri = resolve_tracking_uri(tracking_uri)
+    return f"mlflow ui --backend-store-uri {uri}"
+
+
+# --- standard run tags -------------------------------------------------------------------
+
+_DEFAULTS: contextvars.ContextVar[Mapping[str, Any] | None] = contextvars.ContextVar("dcg_tracking_defaults",
+                                                                                     default=None)
+
+
+@contextlib.contextmanager
+def defaults(**values: Any) -> Iterator[None]:
+    """Defaults for :func:`run`'s ``kind``, ``config``, ``overrides``, ``corpus`` and
+    ``description`` inside the block (for runs started by code that does not know them)."""
+    token = _DEFAULTS.set({**(_DEFAULTS.get() or {}), **{k: v for k, v in values.items() if v is not None}})
+    try:
+        yield
+    finally:
+        _DEFAULTS.reset(token)
+
+
+def display_path(path: str | os.PathLike) -> str:
+    p = Path(path)
+    try:
+        return str(p.resolve().relative_to(repo_root()))
+    except (ValueError, OSError):
+        return str(path)
+
+
+def _git(*args: str) -> str | None:
+    try:
+        out = subprocess.run(["git", *args], cwd=repo_root(), capture_output=True, text=True, timeout=10,
+                             check=False)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out.stdout.strip() if out.returncode == 0 else None
+
+
+@functools.cache
+def git_commit() -> tuple[str, bool] | None:
+    """(HEAD's commit, whether tracked files differ from it) of the checkout, or None outside git."""
+    commit = _git("rev-parse", "HEAD")
+    if not commit:
+        return None
+    status = _git("status", "--porcelain", "--untracked-files=no")
+    return commit, bool(status)
+
+
+@functools.lru_cache(maxsize=32)
+def _corpus_version(root: str, stamp: tuple) -> str:
+    h = hashlib.sha256()
+    for f in _corpus_files(Path(root)):
+        h.update(str(f.relative_to(root)).encode("utf-8") + b"\0")
+        h.update(f.read_bytes())
+        h.update(b"\0")
+    return h.hexdigest()[:12]
+
+
+def _corpus_files(path: Path) -> list[Path]:
+    if path.is_file():
+        return [path]
+    files = sorted(path.glob("*.jsonl")) + sorted(path.glob("corpus.yaml"))
+    files += sorted(p for p in (path / "worlds").rglob("*.y*ml") if p.is_file()) if (path / "worlds").is_dir() else []
+    return files
+
+
+def corpus_version(path: str | os.PathLike) -> str | None:
+    """The corpus's content version: the first 12 hex digits of the sha256 of its split files,
+    its manifest and its worlds (any edited example or world changes it); None if absent."""
+    p = Path(path).resolve()
+    if not p.exists():
+        return None
+    files = _corpus_files(p)
+    stamp = tuple((str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in files)
+    return _corpus_version(str(p), stamp)
+
+
+def run_tags(kind: str | None = None, *, config: str | os.PathLike | None = None,
+             overrides: Sequence[str] = (), corpus: str | os.PathLike | None = None,
+             corpus_hash: str | None = None) -> dict[str, str]:
+    """The standard tags of a run: what it is, its config, its corpus and the code's commit."""
+    tags: dict[str, str] = {}
+    if kind:
+        tags["dcg.kind"] = str(kind)
+    if config:
+        tags["dcg.config"] = display_path(config)
+    if overrides:
+        tags["dcg.config.overrides"] = " ".join(str(o) for o in overrides)[:4900]
+    if corpus:
+        tags["dcg.corpus"] = display_path(corpus)
+        version = corpus_version(corpus)
+        if version:
+            tags["dcg.corpus.version"] = version
+    if corpus_hash:
+        tags["dcg.corpus.hash"] = str(corpus_hash)
+    git = git_commit()
+    if git is not None:
+        tags[GIT_COMMIT_TAG] = git[0]
+        tags["dcg.git.commit"] = git[0]
+        tags["dcg.git.dirty"] = "true" if git[1] else "false"
+    return tags
+
+
+def describe(kind: str | None, tags: Mapping[str, str], what: str | None = None) -> str:
+    """A run's description from its standard tags (``what``: a sentence saying what it did)."""
+    parts = [what or f"dcg {kind or 'run'}."]
+    if "dcg.config" in tags:
+        parts.append(f"Config: {tags['dcg.config']}"
+                     + (f" with {tags['dcg.config.overrides']}" if "dcg.config.overrides" in tags else "") + ".")
+    if "dcg.corpus" in tags:
+        parts.append(f"Corpus: {tags['dcg.corpus']}"
+                     + (f" (version {tags['dcg.corpus.version']})" if "dcg.corpus.version" in tags else "") + ".")
+    if "dcg.git.commit" in tags:
+        parts.append(f"Code: commit {tags['dcg.git.commit'][:10]}"
+                     + (" with uncommitted changes" if tags.get("dcg.git.dirty") == "true" else "") + ".")
+    return " ".join(parts)
 
 
 @contextlib.contextmanager
 def run(experiment: str, run_name: str | None = None, tracking_uri: str | None = None,
         nested: bool = False, tags: Mapping[str, str] | None = None,
-        parent_run_id: str | None = None) -> Iterator[Any]:
-    """An mlflow run; marked FAILED if the body raises, FINISHED otherwise."""
+        parent_run_id: str | None = None, *, kind: str | None = None,
+        config: str | os.PathLike | None = None, overrides: Iterable[str] = (),
+        corpus: str | os.PathLike | None = None, description: str | None = None) -> Iterator[Any]:
+    """An mlflow run; marked FAILED if the body raises, FINISHED otherwise.
+
+    Tagged with :func:`run_tags` (``kind`` defaults to the ``command`` tag; unset
+    arguments come from :func:`defaults`; explicit ``tags`` win over the standard
+    ones) and described by ``description`` (default: the kind and run name) followed
+    by the config, corpus and commit (:func:`describe`).
+    """
+    given = _DEFAULTS.get() or {}
+    kind = kind or (tags or {}).get("command") or given.get("kind")
+    config = config or given.get("config")
+    overrides = list(overrides) or list(given.get("overrides", ()))
+    corpus = corpus or given.get("corpus")
+    all_tags = run_tags(kind, config=config, overrides=overrides, corpus=corpus)
+    all_tags.update({k: str(v) for k, v in (tags or {}).items()})
     mlflow = setup(experiment, tracking_uri)
-    kwargs: dict[str, Any] = {"run_name": run_name, "nested": nested, "tags": dict(tags or {})}
+    what = description or given.get("description") or (f"dcg {kind or 'run'}: {run_name}." if run_name else None)
+    kwargs: dict[str, Any] = {"run_name": run_name, "nested": nested, "tags": all_tags,
+                              "description": describe(kind, all_tags, what)}
     if parent_run_id is not None:
         kwargs["parent_run_id"] = parent_run_id
     with mlflow.start_run(**kwargs) as active:

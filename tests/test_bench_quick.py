@@ -2,10 +2,12 @@
 
 Runs ``python -m bench --quick --out <tmp>`` once (every stage as its own
 subprocess) and checks that it exits 0, that the report has every stage's
-section with a table, and that each stage wrote its CSV with rows. Stages that
-honour ``$DCG_BENCH_OUT`` write into the temporary folder; the others write
-their (gitignored) CSV into ``bench/results/``, so both places are looked at,
-for files newer than the run's start.
+section with a table, that each stage wrote its CSV with rows and its plots,
+and that every file it wrote carries a ``.quick``/``_quick`` marker (a quick
+run never overwrites the full figures). Every stage honours ``$DCG_BENCH_OUT``
+and writes into the temporary folder; ``bench/results/`` is looked at too, for
+files newer than the run's start. The plots' helpers (plain decimal ticks on
+log axes, budget lines, captions) are tested on their own, without a run.
 """
 
 from __future__ import annotations
@@ -30,15 +32,18 @@ CSVS = {
     "h2sl": ["h2sl_cv_*.quick.csv"],
     "models": ["bench_models_quick_latest.csv"],
     "simulation": ["bench_simulation_quick_latest.csv"],
-    "specwriting": ["specwriting_latest.csv"],
-    "synthesis": ["bench_synthesis_latest.csv"],
+    "specwriting": ["specwriting_quick_latest.csv"],
+    "synthesis": ["bench_synthesis_quick_latest.csv"],
 }
 PLOTS = {
     "grounding": ["grounding_symbols.quick.png", "grounding_length.quick.png", "training_time.quick.png",
                   "training_memory.quick.png"],
     "simulation": ["bench_simulation_quick.png"],
     "specwriting": ["specwriting.quick.png"],
+    "synthesis": ["bench_synthesis_quick.png"],
 }
+#: What marks a quick run's file (so it never overwrites a full run's).
+QUICK_MARKERS = (".quick", "_quick")
 
 
 def _stages() -> list[str]:
@@ -111,3 +116,85 @@ def test_quick_run_leaves_tracked_results_alone(quick_run):
     if proc.dirtied is None:
         pytest.skip("not a git checkout")
     assert proc.dirtied == [], proc.dirtied
+
+
+def test_quick_run_writes_only_marked_files(quick_run):
+    """Every file a --quick run writes carries a .quick / _quick marker: the full run's CSV and
+    plots (the README's figures) are never overwritten by a smoke run."""
+    _, out, _ = quick_run
+    # every stage honours $DCG_BENCH_OUT, so the temporary folder holds all the run wrote (the
+    # checkout's bench/results may get files from someone else's full run meanwhile)
+    fresh = [p for p in out.rglob("*") if p.is_file()]
+    assert len(fresh) >= len(CSVS)
+    unmarked = [str(p) for p in fresh if not any(m in p.name for m in QUICK_MARKERS)]
+    assert unmarked == [], unmarked
+
+
+# --- the plots' helpers (no benchmark run needed) ----------------------------------------
+def _labels(axis) -> list[str]:
+    return [t.get_text() for t in axis.get_ticklabels(minor=False) + axis.get_ticklabels(minor=True)
+            if t.get_text()]
+
+
+def test_log_axes_have_plain_decimal_ticks():
+    sys.path.insert(0, str(ROOT))
+    from bench.common import make_plot
+
+    fig = make_plot([{"label": "CPU", "x": [95, 500, 5000], "y": [0.6, 0.9, 2.5]}], xlabel="symbols",
+                    ylabel="ms", title="t", logx=True, logy=True)
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
+    ys, xs = _labels(ax.yaxis), _labels(ax.xaxis)
+    for text in ys + xs:
+        assert "times" not in text and "^" not in text and "e" not in text, text
+    assert "1" in ys and "2" in ys           # within a decade: the ticks between are labelled too
+    assert "1,000" in xs or "1000" in xs
+
+
+def test_ticks_at_the_data_on_a_log_axis():
+    sys.path.insert(0, str(ROOT))
+    from bench.common import make_plot
+
+    fig = make_plot([{"label": "s", "x": [3, 10, 30], "y": [0.3, 1.0, 5.0]}], xlabel="capsules", ylabel="ms",
+                    title="t", logx=True, logy=True, xticks="data")
+    fig.canvas.draw()
+    assert _labels(fig.axes[0].xaxis) == ["3", "10", "30"]
+
+
+def test_budget_line_and_caption():
+    sys.path.insert(0, str(ROOT))
+    from bench.common import make_plot
+
+    fig = make_plot([{"label": "CPU", "x": [2, 4, 8], "y": [0.3, 0.6, 1.2]}], xlabel="words", ylabel="ms",
+                    title="t", logy=True, refs=[{"value": 1.0, "label": "budget 1 ms per utterance"}],
+                    caption="Per utterance the median of 3 repeats.")
+    ax = fig.axes[0]
+    dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+    assert len(dashed) == 1 and list(dashed[0].get_ydata()) == [1.0, 1.0]
+    assert dashed[0].get_label() == "budget 1 ms per utterance"
+    assert "budget 1 ms per utterance" in [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("median of 3 repeats" in t.get_text() for t in fig.texts)
+
+
+def test_bars_with_per_row_marks_and_a_reference_line():
+    sys.path.insert(0, str(ROOT))
+    from bench.common import make_bars
+
+    fig = make_bars(["amba_2", "amba_3"], [
+        {"values": [0.11, 1.6], "xlabel": "s", "logx": True, "marks": {"label": "slugs", "values": [0.4, 5.23]}},
+        {"values": [192.5, 230.5], "xlabel": "simulated s",
+         "refs": [{"value": 204.1, "label": "paper 204.1 s"}]}], title="t", caption="what the bars are")
+    left, right = fig.axes
+    assert left.get_xscale() == "log"
+    assert [c.get_label() for c in left.collections if c.get_label() == "slugs"]
+    assert any(ln.get_linestyle() == "--" and list(ln.get_xdata()) == [204.1, 204.1] for ln in right.get_lines())
+
+
+def test_quick_name():
+    sys.path.insert(0, str(ROOT))
+    from bench.common import quick_name
+
+    assert quick_name("grounding.csv", True) == "grounding.quick.csv"
+    assert quick_name("bench_models", True) == "bench_models_quick"
+    assert quick_name("grounding.csv", False) == "grounding.csv"

@@ -30,6 +30,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def _model_config(model_dir) -> str:
+    """The config an evaluation without a config file uses: the model's own (its model.json)."""
+    return str(Path(model_dir) / "model.json")
+
+
+def _tags(args, grounder, split: str, parsed: bool) -> dict[str, str]:
+    tags = {"command": "evaluate", "dcg.split": split, "dcg.parsed": str(bool(parsed)).lower(),
+            "dcg.model_dir": str(args.model)}
+    if grounder.metadata.get("corpus_hash"):
+        tags["dcg.train.corpus.hash"] = str(grounder.metadata["corpus_hash"])
+    return tags
+
+
 def evaluate_examples(grounder, examples, parse: bool = False):
     """Ground each example; returns eval Records and the Groundings."""
     from eval.metrics import Record
@@ -82,7 +95,12 @@ def run(args: argparse.Namespace) -> int:
         from pipeline import tracking
 
         with tracking.run(cfg["mlflow"]["experiment"], run_name=f"evaluate:{Path(args.model).name}:{split}",
-                          tracking_uri=cfg["mlflow"]["tracking_uri"], tags={"command": "evaluate"}):
+                          tracking_uri=cfg["mlflow"]["tracking_uri"], tags=_tags(args, grounder, split, args.parse),
+                          config=args.config or _model_config(args.model), overrides=args.overrides,
+                          corpus=resolve_path(cfg["corpus"]["path"]),
+                          description=f"dcg evaluate: the model {args.model} on the {split} split "
+                                      f"({'parsed from raw text' if args.parse else 'annotated trees'}): "
+                                      f"root and complete-tree accuracy, per-class scores, latency."):
             import mlflow
 
             mlflow.log_params({"model": str(args.model), "split": split, "parsed": args.parse,
@@ -191,7 +209,11 @@ def run_meaning_set(args, grounder, cfg, path) -> int:
         from pipeline import tracking
 
         with tracking.run(cfg["mlflow"]["experiment"], run_name=f"evaluate:{Path(args.model).name}:{path.stem}",
-                          tracking_uri=cfg["mlflow"]["tracking_uri"], tags={"command": "evaluate"}):
+                          tracking_uri=cfg["mlflow"]["tracking_uri"], tags=_tags(args, grounder, path.stem, True),
+                          config=args.config or _model_config(args.model), overrides=args.overrides,
+                          corpus=resolve_path(cfg["corpus"]["path"]),
+                          description=f"dcg evaluate: the model {args.model} on the blind meaning set "
+                                      f"{path.stem} (raw text): right / not understood / acted on wrongly."):
             import mlflow
 
             mlflow.log_params({"model": str(args.model), "split": path.stem, "parsed": True})

@@ -23,20 +23,25 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     import sys
 
+    from pipeline import tracking
     from pipeline.scenario import format_dialogue, format_table, load_scenario_config, run_scenario_file
 
     cfg = load_scenario_config(args.config, args.overrides)
     log = (lambda s: print(s, file=sys.stderr)) if args.json else print
+    # the runs the scenario runner starts get the config's name as a tag (pipeline.tracking)
+    run_tags = tracking.defaults(config=args.config, overrides=args.overrides)
     if cfg["suite"]:
         from pipeline.suite import format_suite_report, run_suite_file
 
-        report = run_suite_file(cfg, use_mlflow=not args.no_mlflow, log=log, progress=not args.json)
+        with run_tags:
+            report = run_suite_file(cfg, use_mlflow=not args.no_mlflow, log=log, progress=not args.json)
         if args.json:
             print(json.dumps(report, indent=2))
         else:
             print(format_suite_report(report))
         return 0 if report["false_successes"] == 0 else 1
-    results = run_scenario_file(cfg, use_mlflow=not args.no_mlflow, log=log)
+    with run_tags:
+        results = run_scenario_file(cfg, use_mlflow=not args.no_mlflow, log=log)
     if args.json:
         for r in results:
             print(json.dumps(r.to_json()))

@@ -13,6 +13,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a config key, e.g. --set model.C=1.0 (repeatable)")
     p.add_argument("--no-mlflow", action="store_true", help="do not log the run to mlflow")
+    p.add_argument("--register", metavar="NAME", default=None,
+                   help="register the logged model in the mlflow model registry under NAME "
+                        "(a new version each time)")
     p.add_argument("--quiet", action="store_true", help="print only the model directory")
     p.set_defaults(func=run)
 
@@ -22,7 +25,7 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from dcg.corpus import load_corpus
-    from train.config import load_train_config, resolve_path
+    from train.config import DEFAULT_CONFIG, load_train_config, resolve_path
     from train.fit import select_examples, train_grounder, training_accuracy
 
     cfg = load_train_config(args.config, args.overrides)
@@ -45,20 +48,41 @@ def run(args: argparse.Namespace) -> int:
                    "train_accuracy_examples": n_acc, "total_time_s": time.perf_counter() - t0}
         return {"report": report, "metrics": metrics}
 
+    run_id = version = url = ui = None
+    if args.register and args.no_mlflow:
+        from dcg.errors import ConfigError
+
+        raise ConfigError("--register needs mlflow: drop --no-mlflow")
     if args.no_mlflow:
         result = body()
     else:
         from pipeline import tracking
 
+        source = args.config or str(DEFAULT_CONFIG)
         with tracking.run(cfg["mlflow"]["experiment"], run_name=f"train:{out.name}",
-                          tracking_uri=cfg["mlflow"]["tracking_uri"], tags={"command": "train"}):
+                          tracking_uri=cfg["mlflow"]["tracking_uri"], tags={"command": "train"},
+                          config=source, overrides=args.overrides, corpus=resolve_path(cfg["corpus"]["path"]),
+                          description=f"dcg train: the DCG grounder on {len(examples)} examples (splits "
+                                      f"{', '.join(cfg['corpus']['train_splits'])}), written to {out} and "
+                                      f"logged as the pyfunc model 'grounder'"
+                                      + (f", registered as {args.register}." if args.register else ".")) as active:
+            run_id = active.info.run_id
             tracking.log_config(cfg)
             result = body()
             import mlflow
 
+            from pipeline.mlflow_model import log_grounder
+
             mlflow.log_metrics({k: float(v) for k, v in result["metrics"].items()})
-            mlflow.set_tag("corpus_hash", result["report"].corpus_hash)
-            tracking.log_dir(out, artifact_path="model")
+            mlflow.set_tags({"corpus_hash": result["report"].corpus_hash,
+                             "dcg.corpus.hash": result["report"].corpus_hash, "dcg.model_dir": str(out)})
+            info = log_grounder(out, registered_model_name=args.register,
+                                metadata={"dcg.corpus.hash": result["report"].corpus_hash,
+                                          "dcg.config": tracking.display_path(source),
+                                          "dcg.git.commit": (tracking.git_commit() or ("",))[0]})
+            version = getattr(info, "registered_model_version", None)
+            url = tracking.ui_url(run_id)
+            ui = tracking.ui_command(cfg["mlflow"]["tracking_uri"])
     m = result["metrics"]
     if args.quiet:
         print(out)
@@ -67,4 +91,9 @@ def run(args: argparse.Namespace) -> int:
           f"rows of {m['n_rows']}), {m['n_features']} features, in {m['train_time_s']:.2f}s")
     print(f"train root accuracy {m['train_root_accuracy']:.3f} on {m['train_accuracy_examples']} examples")
     print(f"model written to {out}")
+    if run_id is not None:
+        print(f"mlflow run {run_id} (experiment {cfg['mlflow']['experiment']}); "
+              f"model runs:/{run_id}/grounder" + (f", registered as models:/{args.register}/{version}"
+                                                   if args.register else ""))
+        print(f"open with: {ui}, then {url}")
     return 0

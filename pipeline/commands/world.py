@@ -13,6 +13,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     show.add_argument("world", help="a world YAML file or the name of one in configs/worlds")
     show.add_argument("--json", action="store_true", help="print JSON instead of text")
     show.add_argument("--symbols", action="store_true", help="list every symbol, not only counts")
+    show.add_argument("--plot", metavar="FILE", help="draw the station the simulator flies for this world "
+                      "(the trajectory plot's figure, without a trajectory) to this PNG")
     show.set_defaults(func=run_show)
 
 
@@ -21,6 +23,21 @@ def run_show(args: argparse.Namespace) -> int:
     from dcg.world import resolve_world
 
     world = resolve_world(args.world)
+    if args.plot:
+        import sys
+
+        from dcg.world import atomic_write_bytes
+        from pipeline.session import station_for
+        from pipeline.sim.geometry import StationError
+        from pipeline.sim.output import station_plot_png
+
+        try:
+            station = station_for(world)
+        except StationError as e:
+            print(f"dcg world show: cannot draw {world.name}: {e}", file=sys.stderr)
+            return 2
+        atomic_write_bytes(args.plot, station_plot_png(station, None, f"{world.name} ({station.name})"))
+        print(f"station plot written to {args.plot}", file=sys.stderr)
     space = build_symbol_space(world)
     counts = space.counts()
     if args.json:

@@ -7,9 +7,15 @@ Written to the sweep's output directory (and logged to the parent mlflow run):
   the per-fold values of every seed under cross-validation, one value per seed
   on a held-out split;
 * ``trials.csv``: one row per trial (variant, seed, status, metrics, error);
-* ``learning_curve.png``: accuracy against training-set size, when the variants
-  differ in ``corpus.train_fraction``;
-* ``ablation.png``: the non-timing metrics per variant, bars with intervals;
+* ``<sweep name>.png`` (:func:`plot_name`, e.g. ``regularisation.png``): the sweep's plot, one of
+  - a learning curve when the variants differ in ``corpus.train_fraction``: the metrics against
+    the number of training examples the fits actually used (fractions that round to the same
+    number on a small corpus are one point, labelled with each fraction);
+  - the metrics against a numeric sweep parameter (``model.C``, ``inference.beam_width``) on a
+    numeric axis, log scale with plain decimal ticks when the values span more than a decade;
+  - bars per variant for a categorical sweep (feature groups, model kinds);
+  every one with a caption line saying what the error bars are (the 95% t-interval, over how
+  many folds and seeds) and, with fewer than 3 folds, that they are uninformative;
 * ``latency.png``: the distribution of per-example grounding latency per variant.
 
 Everything is a pure function of the results: the same results give the same
@@ -163,6 +169,22 @@ def trials_csv(spec: SweepSpec, trials: Sequence[Trial], results: Mapping[str, T
 
 
 # --- plots -----------------------------------------------------------------------
+#: The per-variant latency plot's file name (the sweep's own plot is named after the sweep).
+LATENCY_PLOT = "latency.png"
+#: Plot names earlier versions wrote for every sweep; removed from the output directory so that a
+#: report never sits beside a stale plot of an earlier run.
+LEGACY_PLOTS = ("ablation.png", "learning_curve.png")
+#: Below this many observations per point an interval says little (t = 12.7 at n = 2).
+MIN_INFORMATIVE = 3
+
+
+def plot_name(spec: SweepSpec) -> str:
+    """The sweep's plot file: named after the sweep (``regularisation.png``)."""
+    stem = "".join(c if c.isalnum() or c in "._-" else "_" for c in spec.name).strip("._") or "sweep"
+    name = f"{stem}.png"
+    return f"{stem}_sweep.png" if name == LATENCY_PLOT else name
+
+
 def _plt():
     import matplotlib
 
@@ -174,8 +196,16 @@ def _plt():
     return plt
 
 
+def _finish(fig, text: str = "") -> Any:
+    """Lay ``fig`` out with its caption line(s) under the axes."""
+    from pipeline.plotstyle import caption
+
+    share = caption(fig, text)
+    fig.tight_layout(rect=(0, share, 1, 1))
+    return fig
+
+
 def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
     fig.savefig(path, metadata={"Software": None})
     import matplotlib.pyplot as plt
 
@@ -200,58 +230,274 @@ def _yerr(errs: Sequence[tuple[float, float]]) -> list[list[float]]:
     return [[e[0] for e in errs], [e[1] for e in errs]]
 
 
-def learning_curve(spec: SweepSpec, trials: Sequence[Trial], results: Mapping[str, TrialResult],
-                   path: Path) -> Path | None:
-    """Accuracy against training-set size, one line per metric and other-overrides group."""
-    points: dict[str, list[tuple[float, str]]] = {}
-    for v in spec.variants:
-        try:
-            frac = float(get_path(v.config, LEARNING_CURVE_KEY))
-        except (ConfigError, TypeError, ValueError):
-            return None
-        group = ", ".join(f"{k}={val}" for k, val in v.overrides
-                          if k != LEARNING_CURVE_KEY and (k, val) not in spec.common_overrides)
-        points.setdefault(group, []).append((frac, v.name))
-    if len({f for pts in points.values() for f, _ in pts}) < 2:
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(float(v))
+
+
+def _value(cfg: Mapping[str, Any], key: str) -> Any:
+    try:
+        return get_path(cfg, key)
+    except ConfigError:
+        return None
+
+
+def _short(key: str, keys: Sequence[str]) -> str:
+    last = key.rsplit(".", 1)[-1]
+    return last if sum(k.rsplit(".", 1)[-1] == last for k in keys) == 1 else key
+
+
+@dataclass(frozen=True)
+class NumericAxis:
+    """The sweep parameter a plot puts on a numeric x axis, and how the other varied keys group
+    the variants into lines."""
+
+    key: str
+    x: dict[str, float]          # variant name -> its value
+    group: dict[str, str]        # variant name -> the label of its other varied keys ("" if none)
+
+
+def numeric_axis(spec: SweepSpec) -> NumericAxis | None:
+    """The numeric sweep parameter (the grid key whose values are all numbers, with at least two
+    distinct values; the one with the most if several), or None for a categorical sweep."""
+    keys = list(dict.fromkeys(k for v in spec.variants for k, _ in v.overrides))
+    if LEARNING_CURVE_KEY not in keys and any(_value(v.config, LEARNING_CURVE_KEY) is not None
+                                             for v in spec.variants):
+        keys.append(LEARNING_CURVE_KEY)
+    varied = {}
+    for k in keys:
+        vals = [_value(v.config, k) for v in spec.variants]
+        if len({repr(x) for x in vals}) > 1:
+            varied[k] = vals
+    numeric = [k for k, vals in varied.items() if all(_is_number(x) for x in vals)]
+    if not numeric:
+        return None
+    key = max(numeric, key=lambda k: (k == LEARNING_CURVE_KEY, len({float(x) for x in varied[k]})))
+    others = [k for k in varied if k != key]
+    names = [v.name for v in spec.variants]
+    group = {n: ", ".join(f"{_short(k, list(varied))}={_fmt_value(varied[k][i])}" for k in others)
+             for i, n in enumerate(names)}
+    return NumericAxis(key=key, x={n: float(varied[key][i]) for i, n in enumerate(names)}, group=group)
+
+
+def _fmt_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "on" if v else "off"
+    return str(v)
+
+
+def interval_caption(spec: SweepSpec, ns: Sequence[int]) -> str:
+    """What the error bars are, over how many values, and whether that is too few to mean much."""
+    ns = [n for n in ns if n]
+    if not ns:
+        return ""
+    pct = int(round(CONFIDENCE * 100))
+    lo, hi = min(ns), max(ns)
+    count = f"{lo}" if lo == hi else f"{lo}-{hi}"
+    seeds = len(spec.seeds)
+    cv = spec.evaluation.method == "cv"
+    if cv:
+        folds = spec.evaluation.folds
+        src = (f"the per-fold values of every seed ({folds} folds x {seeds} seed{'s' * (seeds > 1)}: "
+               f"{count} values per point)" + ("; the folds are shared by the seeds, so read it as spread "
+                                               "over the data, not as independent replication"
+                                               if seeds > 1 else ""))
+    else:
+        src = f"one value per seed ({count} per point, scored on the {spec.evaluation.split} split)"
+    text = f"Error bars: mean and {pct}% Student t-interval over {src}, clipped to the metric's range."
+    if lo < 2:
+        text += " A point from one value has no interval."
+    several = [n for n in ns if n >= 2]
+    few_folds = cv and spec.evaluation.folds < MIN_INFORMATIVE
+    if several and (few_folds or min(several) < MIN_INFORMATIVE):
+        from scipy import stats as _st
+
+        n = spec.evaluation.folds if few_folds else min(several)
+        t = float(_st.t.ppf(0.5 + CONFIDENCE / 2, n - 1))
+        what = f"only {spec.evaluation.folds} folds" if few_folds else f"only {n} values per point"
+        fix = "at least 3 folds (the README's figures use 5)" if cv else "at least 3 seeds"
+        text += (f" With {what} the interval is uninformative (t = {t:.1f} at {n - 1} degree"
+                 f"{'s' * (n > 2)} of freedom: it spans most of the range whatever the data); use {fix}.")
+    return text
+
+
+def _faint_if_uninformative(spec: SweepSpec, containers: Sequence[Any]) -> None:
+    """With fewer than 3 folds the error bars span the range whatever the data: draw them faint."""
+    if spec.evaluation.method == "cv" and spec.evaluation.folds < MIN_INFORMATIVE:
+        for c in containers:
+            for part in (c[1] or ()) + (c[2] or ()):
+                part.set_alpha(0.3)
+
+
+def _score_axis(ax, metrics: Sequence[str]) -> None:
+    if all(metric_bounds(m) == (0.0, 1.0) for m in metrics):
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_ylabel("score")
+    else:
+        ax.set_ylabel(", ".join(metrics))
+
+
+def _x_axis(ax, xs: Sequence[float], label: str) -> bool:
+    """Numeric x axis: log scale (plain decimal ticks) when the values span more than a decade,
+    ticks at the values when there are few. Returns whether it is a log axis."""
+    from pipeline.plotstyle import plain_log_axis, plain_number, spans_decades
+
+    values = sorted(set(xs))
+    log = spans_decades(values)
+    if log:
+        plain_log_axis(ax, "x", ticks=values if len(values) <= 12 else None)
+    elif len(values) <= 12:
+        ax.set_xticks(values)
+        ax.set_xticklabels([plain_number(v) for v in values])
+    ax.set_xlabel(label + (" (log scale)" if log else ""))
+    return log
+
+
+def _variant_interval(trials: Sequence[Trial], results: Mapping[str, TrialResult], name: str,
+                      metric: str) -> Interval:
+    vr = [results[t.id] for t in trials if t.variant == name and t.id in results]
+    return t_interval(observations(vr, metric), bounds=metric_bounds(metric))
+
+
+def _failed_note(names: Sequence[str]) -> str:
+    return f"No finished trial (not drawn): {', '.join(names)}." if names else ""
+
+
+def learning_curve_figure(spec: SweepSpec, trials: Sequence[Trial], results: Mapping[str, TrialResult]):
+    """Accuracy against the number of training examples each fit actually used (the mean of the
+    trials' ``train_examples``), one line per metric and group of other varied keys. Fractions
+    that give the same number of examples (a small corpus: the subsample is rounded up) are
+    one point, labelled with every fraction it stands for."""
+    axis = numeric_axis(spec)
+    if axis is None or axis.key != LEARNING_CURVE_KEY:
         return None
     metrics = [m for m in spec.metrics if not is_timing(m)]
     if not metrics:
         return None
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6, 4))
     size_known = True
-    for group, pts in points.items():
-        pts.sort()
-        for m in metrics:
-            xs, ys, es = [], [], []
-            for frac, name in pts:
-                vr = [results[t.id] for t in trials if t.variant == name and t.id in results]
-                iv = t_interval(observations(vr, m), bounds=metric_bounds(m))
+    points: dict[str, dict[float, list[tuple[float, str]]]] = {}   # group -> x -> [(fraction, variant)]
+    for v in spec.variants:
+        vr = [results[t.id] for t in trials if t.variant == v.name and t.id in results]
+        sizes = observations(vr, TRAIN_SIZE_METRIC)
+        if sizes:
+            x = round(sum(sizes) / len(sizes), 6)
+        elif not any(r.ok for r in vr):
+            continue
+        else:
+            size_known = False
+            x = axis.x[v.name]
+        points.setdefault(axis.group[v.name], {}).setdefault(x, []).append((axis.x[v.name], v.name))
+    if not size_known:   # some trial function without train_examples: the fractions, for all points
+        points = {}
+        for v in spec.variants:
+            points.setdefault(axis.group[v.name], {}).setdefault(axis.x[v.name], []).append(
+                (axis.x[v.name], v.name))
+    if len({x for g in points.values() for x in g}) < 2:
+        return None
+    from pipeline.plotstyle import plain_number
+
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    ns, merged, failed, all_x = [], [], [], []
+    top: dict[float, str] = {}                # x -> the fraction(s) it stands for
+    bars: list[Any] = []
+    for group, by_x in points.items():
+        xs_sorted = sorted(by_x)
+        for mi, m in enumerate(metrics):
+            xs, ys, es, labels = [], [], [], []
+            for x in xs_sorted:
+                members = sorted(by_x[x])
+                frac, name = members[0]           # the same size: the smallest fraction's trials
+                iv = _variant_interval(trials, results, name, m)
                 if not iv.n:
+                    if mi == 0:
+                        failed.append(name)
                     continue
-                sizes = observations(vr, TRAIN_SIZE_METRIC)
-                if sizes:
-                    xs.append(sum(sizes) / len(sizes))
-                else:
-                    size_known = False
-                    xs.append(frac)
+                xs.append(x)
                 ys.append(iv.mean)
                 es.append(_err(iv))
+                ns.append(iv.n)
+                labels.append(", ".join(plain_number(f) for f, _ in members))
+                if mi == 0 and len(members) > 1:
+                    merged.append((x, [f for f, _ in members]))
             if not xs:
                 continue
+            all_x += xs
             label = m + (f" ({group})" if group else "")
-            ax.errorbar(xs, ys, yerr=_yerr(es), marker="o", capsize=3, label=label)
-    ax.set_xlabel("training examples" if size_known else f"training fraction ({LEARNING_CURVE_KEY})")
-    ax.set_ylabel("score")
-    ax.set_ylim(-0.02, 1.02)
+            bars.append(ax.errorbar(xs, ys, yerr=_yerr(es), marker="o", capsize=3, label=label))
+            if mi == 0:
+                top.update(zip(xs, labels))
+    if not all_x:
+        plt.close(fig)
+        return None
+    _faint_if_uninformative(spec, bars)
+    if size_known:
+        _x_axis(ax, all_x, "training examples per fit (mean over folds and seeds)")
+        if len(points) == 1:   # one line group: its fractions along the top
+            sec = ax.secondary_xaxis("top")
+            sec.set_xticks(sorted(top), [top[x] for x in sorted(top)], fontsize=7)
+            sec.minorticks_off()
+            sec.set_xlabel(f"train fraction ({LEARNING_CURVE_KEY})", fontsize=8)
+    else:
+        _x_axis(ax, all_x, f"training fraction ({LEARNING_CURVE_KEY})")
+    _score_axis(ax, metrics)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="best")
     ax.set_title(f"{spec.name}: learning curve ({int(CONFIDENCE * 100)}% t-intervals)")
-    return _save(fig, path)
+    notes = [interval_caption(spec, ns)]
+    if merged:
+        notes.append("Fractions that give the same number of examples (the subsample is rounded up to "
+                     "whole examples) are drawn once, from the smallest: "
+                     + "; ".join(" = ".join(plain_number(f) for f in fracs) + f" ({plain_number(x)} examples)"
+                                 for x, fracs in merged) + ".")
+    notes.append(_failed_note(failed))
+    return _finish(fig, " ".join(n for n in notes if n))
 
 
-def ablation_bars(spec: SweepSpec, rows: Sequence[SummaryRow], path: Path) -> Path | None:
-    """Grouped bars of the non-timing metrics per variant, with interval error bars."""
+def numeric_sweep_figure(spec: SweepSpec, trials: Sequence[Trial], results: Mapping[str, TrialResult]):
+    """The non-timing metrics against a numeric sweep parameter (log axis over more than a decade,
+    e.g. model.C), one line per metric and group of other varied keys."""
+    axis = numeric_axis(spec)
+    if axis is None or axis.key == LEARNING_CURVE_KEY:
+        return None
+    metrics = [m for m in spec.metrics if not is_timing(m)]
+    if not metrics:
+        return None
+    groups = list(dict.fromkeys(axis.group[v.name] for v in spec.variants))
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    ns, failed, all_x, bars = [], [], [], []
+    for group in groups:
+        names = sorted((v.name for v in spec.variants if axis.group[v.name] == group), key=lambda n: axis.x[n])
+        for mi, m in enumerate(metrics):
+            xs, ys, es = [], [], []
+            for n in names:
+                iv = _variant_interval(trials, results, n, m)
+                if not iv.n:
+                    if mi == 0:
+                        failed.append(n)
+                    continue
+                xs.append(axis.x[n])
+                ys.append(iv.mean)
+                es.append(_err(iv))
+                ns.append(iv.n)
+            if xs:
+                all_x += xs
+                bars.append(ax.errorbar(xs, ys, yerr=_yerr(es), marker="o", capsize=3,
+                                        label=m + (f" ({group})" if group else "")))
+    if not all_x:
+        plt.close(fig)
+        return None
+    _faint_if_uninformative(spec, bars)
+    _x_axis(ax, all_x, axis.key)
+    _score_axis(ax, metrics)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8, loc="best")
+    ax.set_title(f"{spec.name}: {axis.key} ({int(CONFIDENCE * 100)}% t-intervals)")
+    return _finish(fig, " ".join(n for n in (interval_caption(spec, ns), _failed_note(failed)) if n))
+
+
+def bar_figure(spec: SweepSpec, rows: Sequence[SummaryRow]):
+    """Grouped bars of the non-timing metrics per variant (a categorical sweep), with intervals."""
     metrics = [m for m in spec.metrics if not is_timing(m)]
     if not metrics or not spec.variants:
         return None
@@ -259,29 +505,53 @@ def ablation_bars(spec: SweepSpec, rows: Sequence[SummaryRow], path: Path) -> Pa
     plt = _plt()
     names = [v.name for v in spec.variants]
     width = 0.8 / len(metrics)
-    fig, ax = plt.subplots(figsize=(min(12.0, max(5.0, 1.5 + 0.28 * len(names) * len(metrics))), 4.5))
+    fig, ax = plt.subplots(figsize=(min(12.0, max(5.5, 1.5 + 0.28 * len(names) * len(metrics))), 4.8))
+    ns, bars = [], []
     for i, m in enumerate(metrics):
         ivs = [by[(n, m)] for n in names]
+        ns += [iv.n for iv in ivs]
         xs = [j + (i - (len(metrics) - 1) / 2) * width for j in range(len(names))]
-        ax.bar(xs, [iv.mean if iv.n else 0.0 for iv in ivs], width,
-               yerr=_yerr([_err(iv) for iv in ivs]), capsize=3, label=m)
+        cont = ax.bar(xs, [iv.mean if iv.n else 0.0 for iv in ivs], width,
+                      yerr=_yerr([_err(iv) for iv in ivs]), capsize=3, label=m)
+        if cont.errorbar is not None:
+            bars.append(cont.errorbar)
         for x, iv in zip(xs, ivs):
             if not iv.n:
                 ax.text(x, 0.02, "failed", rotation=90, ha="center", va="bottom", fontsize=7)
     ax.set_xticks(range(len(names)))
     _ticks(ax, names)
-    ax.set_ylim(0, 1.15)
-    ax.set_yticks([0.0, 0.2, 0.4, 0.6, 0.8, 1.0])
+    if all(metric_bounds(m) == (0.0, 1.0) for m in metrics):
+        ax.set_ylim(0, 1.15)
+        ax.set_yticks([0.0, 0.2, 0.4, 0.6, 0.8, 1.0])
     ax.set_ylabel("score")
     ax.grid(axis="y", alpha=0.3)
     ax.legend(fontsize=8, ncol=len(metrics), loc="upper center", frameon=False)
     ax.set_title(f"{spec.name} ({int(CONFIDENCE * 100)}% t-intervals)")
-    return _save(fig, path)
+    _faint_if_uninformative(spec, bars)
+    return _finish(fig, interval_caption(spec, ns))
 
 
-def latency_plot(spec: SweepSpec, trials: Sequence[Trial], results: Mapping[str, TrialResult],
-                 path: Path) -> Path | None:
+def sweep_figure(spec: SweepSpec, trials: Sequence[Trial], results: Mapping[str, TrialResult],
+                 rows: Sequence[SummaryRow] | None = None):
+    """The sweep's plot: a learning curve on the real training sizes when it varies
+    ``corpus.train_fraction``, the metrics against a numeric parameter on a numeric axis
+    (log scale over more than a decade), else bars per variant. None if nothing to draw."""
+    axis = numeric_axis(spec)
+    if axis is not None and axis.key == LEARNING_CURVE_KEY:
+        fig = learning_curve_figure(spec, trials, results)
+        if fig is not None:
+            return fig
+    elif axis is not None:
+        fig = numeric_sweep_figure(spec, trials, results)
+        if fig is not None:
+            return fig
+    return bar_figure(spec, rows if rows is not None else summarize(spec, trials, results))
+
+
+def latency_figure(spec: SweepSpec, trials: Sequence[Trial], results: Mapping[str, TrialResult]):
     """Box plot of per-example grounding latency per variant (all seeds and folds pooled)."""
+    from pipeline.plotstyle import plain_log_axis
+
     data, names = [], []
     for v in spec.variants:
         xs: list[float] = []
@@ -295,15 +565,20 @@ def latency_plot(spec: SweepSpec, trials: Sequence[Trial], results: Mapping[str,
     if not data:
         return None
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(min(12.0, max(5.0, 0.6 * len(names) + 2)), 4.5))
+    fig, ax = plt.subplots(figsize=(min(12.0, max(5.5, 0.6 * len(names) + 2)), 4.8))
     ax.boxplot(data, whis=(5, 95), showfliers=True, flierprops={"markersize": 2})
     ax.set_xticks(range(1, len(names) + 1))
     _ticks(ax, names)
     ax.set_ylabel("grounding latency per example (ms)")
-    ax.set_yscale("log")
-    ax.grid(axis="y", alpha=0.3)
-    ax.set_title(f"{spec.name}: latency (box: quartiles, whiskers: p5-p95)")
-    return _save(fig, path)
+    if max(max(d) for d in data) > 0 and min(min(d) for d in data) > 0:
+        plain_log_axis(ax, "y")
+    ax.grid(axis="y", alpha=0.3, which="both")
+    ax.set_title(f"{spec.name}: latency per example")
+    sizes = sorted({len(d) for d in data})
+    count = f"{sizes[0]}" if len(sizes) == 1 else f"{sizes[0]}-{sizes[-1]}"
+    return _finish(fig, f"Box: quartiles and median; whiskers: 5th-95th percentile; dots beyond. "
+                        f"Wall-clock time per held-out example on its gold tree, all folds and seeds "
+                        f"pooled ({count} examples per variant).")
 
 
 def write_report(spec: SweepSpec, trials: Sequence[Trial], results: Mapping[str, TrialResult],
@@ -320,16 +595,17 @@ def write_report(spec: SweepSpec, trials: Sequence[Trial], results: Mapping[str,
         p.write_text(text, encoding="utf-8")
         written.append(p)
     plots = {
-        "learning_curve.png": lambda p: learning_curve(spec, trials, results, p),
-        "ablation.png": lambda p: ablation_bars(spec, rows, p),
-        "latency.png": lambda p: latency_plot(spec, trials, results, p),
+        plot_name(spec): lambda: sweep_figure(spec, trials, results, rows),
+        LATENCY_PLOT: lambda: latency_figure(spec, trials, results),
     }
-    for name, make in plots.items():
+    for name in LEGACY_PLOTS + tuple(plots):
         target = out_dir / name
         if target.exists():
             target.unlink()  # never leave a stale plot of an earlier run beside this report
-        if make(target) is not None:
-            written.append(target)
+    for name, make in plots.items():
+        fig = make()
+        if fig is not None:
+            written.append(_save(fig, out_dir / name))
     return written
 
 

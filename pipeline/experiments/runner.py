@@ -5,7 +5,7 @@ Layout of a sweep's output directory::
     sweep.yaml       the sweep as resolved (file + --set), with its variants
     sweep.json       the mlflow parent run id (reused by --resume)
     trials.jsonl     one line per trial outcome (the record --resume reads)
-    summary.md/.csv, trials.csv, learning_curve.png, ablation.png, latency.png
+    summary.md/.csv, trials.csv, <sweep name>.png, latency.png   (see report.py)
 
 mlflow: one parent run per sweep (tags: the sweep; artifacts: the sweep spec, the
 base config and the report) and one child run per trial (params: the trial's
@@ -86,8 +86,27 @@ class MlflowLogger:
                     return self.mlflow.start_run(run_id=resume_run_id)
             except Exception:  # noqa: BLE001 - deleted run or another store: start afresh
                 pass
-        return self.mlflow.start_run(run_name=f"sweep:{self.spec.name}",
-                                     tags={"dcg.kind": "sweep", "dcg.sweep": self.spec.name})
+        from pipeline import tracking
+
+        tags = {**self._standard_tags(self.spec.base), "dcg.kind": "sweep", "dcg.sweep": self.spec.name}
+        return self.mlflow.start_run(run_name=f"sweep:{self.spec.name}", tags=tags,
+                                     description=tracking.describe("sweep", tags, f"dcg sweep {self.spec.name}: "
+                                                                   f"{len(self.spec.variants)} variants x "
+                                                                   f"{len(self.spec.seeds)} seeds."))
+
+    def _standard_tags(self, config: Mapping[str, Any] | None) -> dict[str, str]:
+        """pipeline.tracking's tags of a sweep run: the sweep file, the corpus, the git commit."""
+        from pipeline import tracking
+
+        corpus = None
+        if isinstance(config, Mapping) and isinstance(config.get("corpus"), Mapping) and config["corpus"].get("path"):
+            try:
+                from train.config import resolve_path
+
+                corpus = resolve_path(config["corpus"]["path"])
+            except Exception:  # noqa: BLE001 - a sweep over another schema: no corpus tag
+                corpus = None
+        return tracking.run_tags(config=self.spec.source, corpus=corpus)
 
     def log_parent_spec(self, backend: Backend, n_trials: int) -> None:
         m = self.mlflow
@@ -102,12 +121,16 @@ class MlflowLogger:
         """Create the trial's child run, complete with its outcome; returns its run id."""
         from mlflow.entities import Metric, Param
 
+        from pipeline import tracking
         from pipeline.tracking import flatten
 
-        tags = {"mlflow.parentRunId": parent_run_id, "mlflow.runName": trial.name,
+        tags = {**self._standard_tags(trial.config),
+                "mlflow.parentRunId": parent_run_id, "mlflow.runName": trial.name,
                 "dcg.kind": "trial", "dcg.sweep": self.spec.name, "trial.id": trial.id,
                 "trial.variant": trial.variant, "trial.seed": str(trial.seed),
                 "trial.status": result.status, "trial.worker": result.worker}
+        tags[tracking.NOTE_TAG] = tracking.describe("trial", tags, f"Trial {trial.name} of sweep {self.spec.name}: "
+                                                    f"variant {trial.variant}, seed {trial.seed}, {result.status}.")
         if result.error:
             tags["trial.error"] = result.error[:4900]
         start_ms = int(result.started * 1000) if result.started else None

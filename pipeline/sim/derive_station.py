@@ -1,4 +1,21 @@
-"""Derive ``configs/station/iss.yaml`` from Astrobee's keep-in zones.
+"""Derive station geometry: ``configs/station/iss.yaml`` from Astrobee's keep-in zones, and a
+station for any world file (:func:`station_from_world`).
+
+**From a world.** A world that names no station file and whose capsules are not
+the ISS's gets its geometry from the world itself: each capsule is an
+axis-aligned keep-in box centred on its ``position`` (its ``size`` when the
+world gives one, else :data:`DEFAULT_CAPSULE_SIZE_M`); each connection is a
+hatch where the two boxes meet, or, when they are apart along one axis, a
+corridor (:data:`CORRIDOR_HALF_WIDTH_M` either side of its axis) along that
+axis with the hatch in its middle. Capsules whose boxes overlap (or whose
+centres lie in each other's box), connections whose boxes do not face each
+other (apart along two or more axes), corridors through a third capsule or
+crossing another corridor, capsules without a position and legs the robot's
+collision sphere cannot fly are :class:`WorldGeometryError`, whose message names
+the capsules. The robot starts at its position (when it is inside its capsule
+with room to spare), else at its capsule's centre.
+
+**The ISS.**
 
 Run once (the YAML is committed so the project works without the reference
 files)::
@@ -20,8 +37,23 @@ from pathlib import Path
 
 from dcg.world import atomic_write_text
 
+from typing import Iterable, Mapping, Sequence
+
+import numpy as np
+
 from .flight import COLLISION_RADIUS_M
-from .geometry import AXIS_NAMES, Box, derive_hatches, union_centroid
+from .geometry import (AXIS_NAMES, Box, Capsule, Dock, Hatch, Station, StationError, derive_hatches,
+                       union_centroid)
+
+#: A capsule's keep-in box when the world gives no ``size`` (m): about an ISS node's free volume.
+DEFAULT_CAPSULE_SIZE_M = (2.5, 2.5, 2.5)
+#: Half the width of a corridor between two capsules whose boxes do not meet (m).
+CORRIDOR_HALF_WIDTH_M = 0.6
+#: Smallest capsule size the robot can turn in (m, each axis).
+MIN_CAPSULE_SIZE_M = 1.0
+#: How far inside a capsule, on the hatch axis, a leg turns towards the hatch (m).
+LEG_ENTRY_DEPTH_M = 0.5
+_TOL = 1e-6
 
 #: keepin.json ``sequence`` indices of each module's boxes (0-based).
 MODULE_BOXES: dict[str, tuple[str, tuple[int, ...]]] = {
@@ -81,6 +113,154 @@ def station_yaml(keepin: dict, source: str) -> str:
               f"  approach: {_fmt(approach)}   # start + geometry.config approach_dist (0.5 m) along the dock's +x",
               ""]
     return "\n".join(lines)
+
+
+class WorldGeometryError(StationError):
+    """A world whose capsules collide or whose connections cannot be flown (the message names them)."""
+
+
+def _label(world, capsule: str) -> str:
+    names = world[capsule].names
+    return f"{capsule} ({names[0]})" if names and names[0].replace(" ", "_") != capsule else capsule
+
+
+def station_from_world(world, connections: Iterable[tuple[str, str]] | None = None, *,
+                       collision_radius: float = COLLISION_RADIUS_M) -> Station:
+    """The simulator's station for ``world`` (see the module docstring).
+
+    ``connections``: the hatches to build (default: the world's connections),
+    e.g. a true world's together with the robot's belief.
+    """
+    caps = list(world.capsule_ids)
+    if not caps:
+        raise WorldGeometryError(f"world {world.name!r} has no capsules")
+    missing = [c for c in caps if world[c].position is None]
+    if missing:
+        raise WorldGeometryError(f"capsule(s) {', '.join(missing)} have no position, so I cannot build the "
+                                 f"station's geometry; give each capsule a position or name a station file")
+    centre = {c: np.asarray(world[c].position, dtype=float) for c in caps}
+    half = {}
+    for c in caps:
+        size = np.asarray(world[c].size if world[c].size is not None else DEFAULT_CAPSULE_SIZE_M, dtype=float)
+        if np.any(size < MIN_CAPSULE_SIZE_M):
+            raise WorldGeometryError(f"capsule {_label(world, c)} is too small to fly in (size "
+                                     f"{size.tolist()} m; at least {MIN_CAPSULE_SIZE_M} m each way)")
+        half[c] = size / 2.0
+    lo = {c: centre[c] - half[c] for c in caps}
+    hi = {c: centre[c] + half[c] for c in caps}
+    edges = sorted({tuple(sorted(e)) for e in (world.connections if connections is None else connections)})
+    linked = set(edges)
+
+    # capsules that collide: boxes overlapping with volume (connected ones may overlap at their hatch only)
+    for i, a in enumerate(caps):
+        for b in caps[i + 1:]:
+            overlap = np.minimum(hi[a], hi[b]) - np.maximum(lo[a], lo[b])
+            if np.all(overlap > _TOL):
+                inside = (np.all(np.abs(centre[b] - centre[a]) <= half[a]) or
+                          np.all(np.abs(centre[a] - centre[b]) <= half[b]))
+                if tuple(sorted((a, b))) not in linked or inside:
+                    raise WorldGeometryError(
+                        f"capsules {_label(world, a)} and {_label(world, b)} collide: their keep-in boxes "
+                        f"overlap (centres {centre[a].round(3).tolist()} and {centre[b].round(3).tolist()}, "
+                        f"sizes {(2 * half[a]).tolist()} and {(2 * half[b]).tolist()} m)")
+
+    boxes: dict[str, list[Box]] = {c: [Box(tuple(lo[c]), tuple(hi[c]))] for c in caps}  # type: ignore[arg-type]
+    corridors: list[tuple[str, str, str, np.ndarray, np.ndarray]] = []   # (a, b, owner, lo, hi)
+    hatches: list[Hatch] = []
+    w = CORRIDOR_HALF_WIDTH_M
+    for a, b in edges:
+        if a not in centre or b not in centre:
+            continue
+        gap = np.maximum(lo[b] - hi[a], lo[a] - hi[b])        # > 0 on the axes the boxes are apart
+        apart = [k for k in range(3) if gap[k] > _TOL]
+        d = centre[b] - centre[a]
+        if len(apart) > 1:
+            raise WorldGeometryError(
+                f"the connection between {_label(world, a)} and {_label(world, b)} cannot be flown: their "
+                f"boxes are apart along {' and '.join(AXIS_NAMES[k] for k in apart)}, so no straight "
+                f"corridor joins them; move one so they line up along one axis")
+        k = apart[0] if apart else int(np.argmax(np.abs(d)))
+        pos, neg = (b, a) if d[k] >= 0 else (a, b)
+        hc = np.zeros(3)
+        for j in range(3):
+            if j == k:
+                continue
+            jlo, jhi = max(lo[a][j], lo[b][j]) + w, min(hi[a][j], hi[b][j]) - w
+            if jlo > jhi + _TOL:
+                raise WorldGeometryError(
+                    f"the connection between {_label(world, a)} and {_label(world, b)} cannot be flown: their "
+                    f"boxes do not face each other across {AXIS_NAMES[k]} (offset {abs(d[j]):.2f} m along "
+                    f"{AXIS_NAMES[j]} leaves no {2 * w:.1f} m opening)")
+            hc[j] = float(np.clip((centre[a][j] + centre[b][j]) / 2.0, jlo, max(jlo, jhi)))
+        if apart:
+            face_neg, face_pos = hi[neg][k], lo[pos][k]
+            hc[k] = (face_neg + face_pos) / 2.0
+            for owner, start, end in ((neg, face_neg, hc[k]), (pos, hc[k], face_pos)):
+                clo, chi = hc - w, hc + w
+                clo[k], chi[k] = start, end
+                boxes[owner].append(Box(tuple(clo), tuple(chi)))  # type: ignore[arg-type]
+                corridors.append((a, b, owner, clo, chi))
+        else:
+            # the boxes meet: the hatch is in the middle of where they meet
+            mlo, mhi = np.maximum(lo[a], lo[b]), np.minimum(hi[a], hi[b])
+            hc[k] = (mlo[k] + mhi[k]) / 2.0
+        hatches.append(Hatch(a, b, tuple(float(v) for v in hc), k, pos))  # type: ignore[arg-type]
+
+    # corridors through a third capsule, or crossing another connection's corridor
+    for a, b, owner, clo, chi in corridors:
+        for c in caps:
+            if c in (a, b):
+                continue
+            if np.all(np.minimum(chi, hi[c]) - np.maximum(clo, lo[c]) > _TOL):
+                raise WorldGeometryError(
+                    f"the connection between {_label(world, a)} and {_label(world, b)} cannot be flown: its "
+                    f"corridor passes through capsule {_label(world, c)}")
+    for i, (a, b, owner, clo, chi) in enumerate(corridors):
+        for a2, b2, owner2, clo2, chi2 in corridors[i + 1:]:
+            if owner == owner2 or {a, b} == {a2, b2}:
+                continue
+            if np.all(np.minimum(chi, chi2) - np.maximum(clo, clo2) > _TOL):
+                raise WorldGeometryError(
+                    f"the connections {a}-{b} and {a2}-{b2} cannot both be flown: their corridors cross")
+
+    robot = world.robot
+    start_capsule = world.robot_capsule if robot is not None else None
+    if start_capsule not in centre:
+        start_capsule = caps[0]
+    home = centre[start_capsule]
+    start = home
+    if robot is not None and world[robot].position is not None:
+        p = np.asarray(world[robot].position, dtype=float)
+        if np.all(np.abs(p - home) <= half[start_capsule] - (collision_radius + 0.05)):
+            start = p
+    station = Station(
+        name=f"derived:{world.name}",
+        capsules={c: Capsule(c, world[c].names[0] if world[c].names else c, tuple(boxes[c]),
+                             tuple(float(v) for v in centre[c])) for c in caps},  # type: ignore[arg-type]
+        hatches=tuple(hatches),
+        dock=Dock(tuple(float(v) for v in start), tuple(float(v) for v in start),  # type: ignore[arg-type]
+                  tuple(float(v) for v in home)),
+        collision_radius=float(collision_radius))
+    # Legs: straight along the hatch axis from a point just inside the capsule, so a corridor is
+    # entered square on; each is checked against the keep-in volume.
+    for h in hatches:
+        for c in (h.a, h.b):
+            via = np.array(h.centre)
+            sign = 1.0 if c == h.positive else -1.0
+            face = hi[c][h.axis] if sign < 0 else lo[c][h.axis]
+            depth = min(LEG_ENTRY_DEPTH_M, half[c][h.axis] - collision_radius - 0.05)
+            via[h.axis] = face + sign * depth
+            leg = [via, np.array(h.centre)]
+            if np.linalg.norm(via - centre[c]) < 0.05 or abs((via - np.array(h.centre))[h.axis]) < _TOL:
+                leg = [np.array(h.centre)]
+            points = [centre[c]] + leg
+            if not all(station.segment_clear(p, q) for p, q in zip(points[:-1], points[1:])):
+                raise WorldGeometryError(
+                    f"the connection between {_label(world, h.a)} and {_label(world, h.b)} cannot be flown: "
+                    f"the robot ({collision_radius} m radius) cannot pass from the centre of "
+                    f"{_label(world, c)} to the hatch")
+            station._legs[(c, h.name)] = tuple(leg)
+    return station
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -56,7 +56,7 @@ def test_a_different_command_cancels_the_repair_question(paper_model):
     assert ask["question"]
     assert other["reply"].startswith("I have dropped the command to go to Columbus and my question about it.")
     assert other["success"] and other["path"] == ["jem", "harmony"] and other["question"] is None
-    assert yes["reply"] == "I have not asked anything." and yes["success"] is None
+    assert yes["kind"] != "answer" and yes["success"] is None and yes["path"] == []   # no question is open
 
 
 def test_already_there_flies_nothing(paper_model):
@@ -102,11 +102,12 @@ def test_an_internal_error_is_said_in_words_logged_and_the_session_goes_on(tmp_p
     assert t2.success and t2.path == ["jem", "harmony", "columbus"]
 
 
-def test_verbose_chat_logs_failures_to_stderr(paper_model, tmp_path):
+def test_verbose_chat_logs_to_stderr(paper_model, tmp_path):
     world = tmp_path / "w.yaml"
     text = (ROOT / "configs" / "worlds" / "paper_full.yaml").read_text()
     world.write_text(text)
     replies, stderr = _chat(paper_model, str(world), ["go to the columbus capsule"], "--verbose")
     assert replies[0]["success"]
+    assert "mission on 'go to the columbus capsule': success=True path=['jem', 'harmony', 'columbus']" in stderr
     replies, stderr = _chat(paper_model, str(world), ["go to the columbus capsule"])
     assert stderr == ""

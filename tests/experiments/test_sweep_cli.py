@@ -65,8 +65,9 @@ def test_every_shipped_sweep_runs_from_the_cli(tmp_path, capsys):
             assert float(r["test_examples"]) == 7.0
             if "train_fraction" not in r["variant"]:
                 assert float(r["train_examples"]) == 7.0
-        for name in ("summary.md", "summary.csv", "ablation.png", "latency.png", "sweep.yaml", "sweep.json"):
+        for name in ("summary.md", "summary.csv", f"{path.stem}.png", "latency.png", "sweep.yaml", "sweep.json"):
             assert (out_dir / name).is_file(), (path.stem, name)
+        assert not (out_dir / "ablation.png").exists() or path.stem == "ablation", path.stem
     assert (tmp_path / "learning_curve" / "learning_curve.png").is_file()
 
 

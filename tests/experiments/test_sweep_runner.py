@@ -97,7 +97,8 @@ def test_failed_trial_is_recorded_and_the_sweep_goes_on(tmp_path):
     assert {"config.yaml", "samples.json"} <= arts
     assert "error.txt" in {a.path for a in client.list_artifacts(failed.info.run_id)}
     parent_arts = {a.path for a in client.list_artifacts(out.parent_run_id, "report")}
-    assert {"report/summary.md", "report/summary.csv", "report/trials.csv", "report/ablation.png",
+    # the sweep's plot is named after the sweep (the file's stem here)
+    assert {"report/summary.md", "report/summary.csv", "report/trials.csv", "report/sweep.png",
             "report/latency.png"} <= parent_arts
     assert "sweep.yaml" in {a.path for a in client.list_artifacts(out.parent_run_id)}
 
@@ -150,7 +151,7 @@ def test_local_process_pool_gives_the_serial_results(tmp_path):
                     SerialBackend(), progress=False)
     assert {k: r.metrics for k, r in par.results.items()} == {k: r.metrics for k, r in ser.results.items()}
     # the report is a function of the results: identical tables and figures
-    for name in ("summary.md", "summary.csv", "learning_curve.png", "ablation.png", "latency.png"):
+    for name in ("summary.md", "summary.csv", "sweep.png", "latency.png"):
         assert (tmp_path / "out" / name).read_bytes() == (tmp_path / "serial" / name).read_bytes(), name
     lc = (tmp_path / "out" / "summary.csv").read_text().splitlines()
     assert lc[0] == "variant,metric,n,mean,std,ci95_low,ci95_high,trials,finished"

@@ -91,3 +91,11 @@ def by_group(records: Iterable[OutcomeRecord]) -> dict[str, dict[str, Any]]:
     for r in records:
         groups.setdefault(r.group, []).append(r)
     return {g: rates(rs) for g, rs in sorted(groups.items())}
+
+
+
+def intended_kind(meaning: Symbol | None) -> Kind:
+    """The kind the writer meant (``unclear`` is ``unknown``)."""
+    from dcg.kinds import classify_root
+
+    return classify_root((meaning,) if meaning is not None else ())[0]

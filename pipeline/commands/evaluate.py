@@ -110,6 +110,11 @@ def run(args: argparse.Namespace) -> int:
             tracking.log_json(summary, "evaluation.json")
             mlflow.log_text("".join(json.dumps({"id": r.id, **g.to_json()}) + "\n"
                                     for r, g in zip(records, groundings)), "predictions.jsonl")
+            from dcg.kinds import classify_root
+            from pipeline.evaluation_figures import log_evaluation_figures
+
+            log_evaluation_figures(split, [classify_root(r.gold.groundings or ())[0].value for r in records],
+                                   [g.kind.value for g in groundings], [r.latency_ms for r in records], 2.0)
     if args.json:
         print(json.dumps(summary, indent=2))
         return 0
@@ -220,6 +225,11 @@ def run_meaning_set(args, grounder, cfg, path) -> int:
             mlflow.log_metrics({k: v["value"] for k, v in summary.items()
                                 if isinstance(v, dict) and "value" in v})
             tracking.log_json(summary, "evaluation.json")
+            from eval.outcomes import intended_kind
+            from pipeline.evaluation_figures import log_evaluation_figures
+
+            log_evaluation_figures(path.stem, [intended_kind(r.meaning).value for r in records],
+                                   [r.kind.value for r in records], [r.latency_ms for r in records], 2.0)
             mlflow.log_text("".join(json.dumps({
                 "id": r.id, "utterance": r.utterance, "meaning": r.meaning.text if r.meaning else None,
                 "predicted": [s.text for s in r.predicted], "kind": r.kind.value,

@@ -10,6 +10,10 @@ and a list of scenarios, each a world and the utterances the operator types::
         utterances: ["go to the columbus capsule"]
         expect: {realizable: true, success: true, path: [jem, harmony, columbus]}
 
+A scenario may add ``true_world`` (a world name or file): the station as it truly
+is, which the simulator flies while the robot plans on ``world`` (its belief);
+hatches the true world lacks are closed, and the robot replans when it finds them.
+
 A suite file has a ``suite:`` section instead (see :mod:`pipeline.suite`).
 Results: a table on the terminal, JSON, and an mlflow run with the metrics and
 the specs, strategies' summaries and trajectory plots as artifacts.
@@ -44,7 +48,7 @@ SCENARIO_SCHEMA: dict[str, Any] = {
     "scenarios": [],
     "suite": Open({}),
 }
-_SCENARIO_KEYS = {"name", "world", "utterances", "expect", "faults", "description"}
+_SCENARIO_KEYS = {"name", "world", "true_world", "utterances", "expect", "faults", "description"}
 _EXPECT_KEYS = {"realizable", "success", "path", "question", "reply_contains"}
 
 
@@ -57,6 +61,7 @@ class ScenarioSpec:
     utterances: tuple[str, ...]
     expect: Mapping[str, Any] = field(default_factory=dict)
     faults: Mapping[str, Any] | None = None
+    true_world: World | None = None
 
 
 @dataclass
@@ -125,7 +130,13 @@ def parse_scenarios(cfg: Mapping[str, Any]) -> list[ScenarioSpec]:
             world = resolve_world(entry["world"], [Path(source).parent])
         except Exception as e:
             raise ConfigError(f"{source}: {key}.world: {e}") from None
-        out.append(ScenarioSpec(name, world, tuple(utts), dict(expect), entry.get("faults")))
+        true_world = None
+        if entry.get("true_world") is not None:
+            try:
+                true_world = resolve_world(entry["true_world"], [Path(source).parent])
+            except Exception as e:
+                raise ConfigError(f"{source}: {key}.true_world: {e}") from None
+        out.append(ScenarioSpec(name, world, tuple(utts), dict(expect), entry.get("faults"), true_world))
     return out
 
 
@@ -184,7 +195,7 @@ STAGES = ("grounding_ms", "spec_ms", "realizability_ms", "strategy_ms", "flight_
 
 def run_scenario(spec: ScenarioSpec, grounder: Any, cfg: Mapping[str, Any], run_dir: Path) -> ScenarioResult:
     session = Session(grounder, spec.world, run_dir=run_dir, simulation=_simulation(cfg, spec.faults),
-                      encoding=cfg["encoding"])
+                      encoding=cfg["encoding"], true_world=spec.true_world)
     turns = [session.handle(u) for u in spec.utterances]
     commands = [t for t in turns if t.realizable is not None]
     last = commands[-1] if commands else None

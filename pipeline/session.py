@@ -12,6 +12,13 @@ the simulated robot between turns; each :meth:`Session.handle` returns a
 realizable, whether the task succeeded (judged on the simulator's true state),
 the path flown and the time of every stage.
 
+The robot plans on its world model (what it believes); the simulator flies
+``true_world`` when one is given (hatches it lacks are closed). When the
+executive finds a hatch closed, the connection leaves the world model (and is
+remembered as closed), the robot says so, resynthesises the same goal from where
+it is and flies on; an unrealizable replan is explained and asked about as for
+any command. Each step is in :attr:`Turn.replans`.
+
 Only commands and facts (and a yes to a repair question) can fly a mission:
 questions, negated commands, small talk, stop and unsupported requests are
 answered in words (:mod:`pipeline.answers`). Typing ``help`` gives the
@@ -94,13 +101,16 @@ class Turn:
     timings: dict[str, float] = field(default_factory=dict)
     failure_reason: str | None = None
     spec_paths: dict[str, str] = field(default_factory=dict)
-    mission: MissionResult | None = field(default=None, repr=False)
+    #: every replanning step of the mission, each with the fact learnt ({"closed": [a, b], "at": capsule})
+    replans: list[dict[str, Any]] = field(default_factory=list)
+    mission: MissionResult | None = field(default=None, repr=False)       # the last flight's
+    missions: list[MissionResult] = field(default_factory=list, repr=False)   # every flight, in order
 
     def to_json(self) -> dict[str, Any]:
         d = {"utterance": self.utterance, "kind": self.kind, "symbols": list(self.symbols),
              "reply": self.reply, "reply_kind": self.reply_kind, "realizable": self.realizable,
              "success": self.success, "path": self.path, "question": self.question,
-             "timings": self.timings}
+             "timings": self.timings, "replans": self.replans}
         if self.failure_reason:   # its category only; the details are in the run log
             d["failure_reason"] = self.failure_reason.split(":", 1)[0]
         if self.spec_paths:
@@ -125,8 +135,14 @@ class Session:
 
     def __init__(self, grounder: Any, world: World, *, run_dir: str | Path | None = None,
                  simulation: SimulationOptions | None = None, encoding: str = "onehot",
-                 save_missions: bool = True, warm_up: bool = True):
+                 save_missions: bool = True, warm_up: bool = True, true_world: World | None = None):
         self.grounder = grounder
+        #: the station as it truly is, which the simulator flies (None: the belief is the truth).
+        #: Hatches it lacks between capsules the robot believes connected are closed in the simulator.
+        self.true_world = true_world
+        #: connections the executive found closed: out of the world model, but their hatches are
+        #: still part of the station's geometry
+        self._closed: set[frozenset[str]] = set()
         self.run_dir = Path(run_dir) if run_dir is not None else None
         self.simulation = simulation or SimulationOptions()
         self.controller = StateController(world, run_dir=self.run_dir, encoding=encoding)
@@ -214,11 +230,29 @@ class Session:
         if self.simulation.station is not None:
             return self.simulation.station
         world = self.world
+        for pair in sorted(sorted(p) for p in self._closed):   # the hatch is there, only closed
+            if all(c in world for c in pair) and not world.is_connected(*pair):
+                world = world.with_connection(*pair)
         key = (tuple((c, world[c].position, world[c].size) for c in world.capsule_ids),
                tuple(sorted(world.connections)), world.station)
         if self._derived is None or self._derived[0] != key:
             self._derived = (key, station_for(world))
         return self._derived[1]
+
+    def _faults(self) -> Mapping[str, Any] | None:
+        """The simulation's faults, with the hatches the true world lacks closed."""
+        faults = self.simulation.faults
+        if self.true_world is None:
+            return faults
+        truth = self.true_world
+        believed = {frozenset(p) for p in self.world.connections} | self._closed
+        closed = {p for p in believed if len(p) == 2 and not truth.is_connected(*sorted(p))}
+        if not closed:
+            return faults
+        out = dict(faults or {})
+        given = {frozenset(p) for p in out.get("closed_hatches", []) or []}
+        out["closed_hatches"] = sorted(sorted(p) for p in given | closed)
+        return out
 
     def _simulator(self) -> Simulator | None:
         """A simulator for the next mission, starting where the last one ended.
@@ -236,14 +270,14 @@ class Session:
         holding = [o.id for o in world.objects if world.robot is not None and o.inside == world.robot]
         if self._pose is not None:
             position, attitude = self._pose
-            return Simulator(station, mode=self.simulation.flight_mode, faults=self.simulation.faults,
+            return Simulator(station, mode=self.simulation.flight_mode, faults=self._faults(),
                              start_position=position, start_attitude=attitude, docked=False, objects=objects,
                              holding=holding)
         here = world.robot_capsule
         start = None   # the docked start, when the robot begins in the dock's capsule
         if here is not None and station.capsule_of(station.dock.start) != here:
             start = station.centre(here)
-        return Simulator(station, mode=self.simulation.flight_mode, faults=self.simulation.faults,
+        return Simulator(station, mode=self.simulation.flight_mode, faults=self._faults(),
                          start_position=start, docked=None if start is None else False, objects=objects,
                          holding=holding)
 
@@ -259,26 +293,85 @@ class Session:
         return tuple(round(float(v), 4) for v in position)
 
     def _fly(self, reply: Any, turn: Turn) -> None:
+        """Fly ``reply``'s plan; when a hatch turns out closed, learn it, replan from where the robot
+        is and fly on (each step in ``turn.replans``), or explain and ask when no plan is left."""
         if not self.simulation.enabled:
             return
-        try:
-            sim = self._simulator()
-        except StationError as e:
-            self.log(f"no station to fly {turn.utterance!r} in: {e}", level=logging.WARNING)
-            turn.reply += f" But I cannot fly this in the simulator: {e}."
-            turn.success = False
-            turn.failure_reason = "no_station: " + str(e)
+        goal = getattr(reply, "goal", None)
+        sim_time = 0.0
+        wall = 0.0
+        max_replans = len(self.world.connections) + 1
+        while True:
+            try:
+                sim = self._simulator()
+            except StationError as e:
+                self.log(f"no station to fly {turn.utterance!r} in: {e}", level=logging.WARNING)
+                turn.reply += f" But I cannot fly this in the simulator: {e}."
+                turn.success = False
+                turn.failure_reason = "no_station: " + str(e)
+                return
+            steps = self.simulation.max_steps or 4 * len(self.world.capsule_ids) + 10
+            result = run_mission(reply.controller, reply.encoding, sim, reply.mission_goal,
+                                 max_steps=steps, config=self.simulation.executive)
+            sim_time += result.sim_time_s
+            wall += result.wall_time_s
+            turn.mission = result
+            turn.missions.append(result)
+            turn.success = bool(result.success)
+            turn.failure_reason = result.failure_reason
+            turn.path = _joined(turn.path, result.path)
+            turn.timings["flight_sim_s"] = round(sim_time, 3)
+            turn.timings["mission_wall_ms"] = round(wall * 1000.0, 3)
+            final = self._after_flight(sim, result)
+            self.log(f"mission on {turn.utterance!r}: success={result.success} path={result.path} "
+                     f"sim_time_s={result.sim_time_s:.1f}")
+            if self.save_missions:
+                self._missions += 1
+                result.save(self.run_dir / "missions" / f"{self._missions:03d}")
+            if result.success:
+                names = " → ".join(display_name(self.world, c) for c in turn.path)
+                if goal is not None and goal.action == "pickup" and goal.target in self.world:
+                    what = object_phrase(self.world, goal.target)
+                    turn.reply += (f" Done: I flew {names} in {sim_time:.0f} s and picked up {what}."
+                                   if len(turn.path) > 1 else f" Done: I picked up {what}.")
+                else:
+                    turn.reply += f" Done: I flew {names} in {sim_time:.0f} s."
+                return
+            self.log(f"mission failed on {turn.utterance!r}: {result.failure_reason}", level=logging.WARNING)
+            last = result.moves[-1] if result.moves else None
+            blocked = ((result.failure_reason or "").split(":", 1)[0] == "blocked" and last is not None
+                       and last.capsule in self.world and last.target in self.world)
+            if not blocked or goal is None or len(turn.replans) >= max_replans:
+                where = f"I stopped in {display_name(self.world, final)}" if final in self.world \
+                    else "I stopped between modules"
+                turn.reply += f" I could not finish: {failure_words(self.world, result)}. {where}."
+                return
+            # a closed hatch: learn it, say so, and plan the same goal again from here
+            a, b = last.capsule, last.target
+            self._closed.add(frozenset((a, b)))
+            turn.replans.append({"closed": [a, b], "at": final})
+            said = (f" The hatch from {display_name(self.world, a)} to {display_name(self.world, b)} is "
+                    f"closed, so I have taken that connection off my map and planned again from "
+                    f"{display_name(self.world, final) if final in self.world else 'here'}.")
+            self.log(f"replanning {turn.utterance!r}: hatch {a}-{b} closed, robot in {final}")
+            new = self.controller.hatch_closed(a, b, goal)
+            for k in ("spec_ms", "realizability_ms", "strategy_ms", "synthesis_ms", "repair_ms"):
+                if k in new.timings:
+                    turn.timings[k] = round(turn.timings.get(k, 0.0) + new.timings[k], 3)
+            turn.spec_paths.update({f"replan{len(turn.replans)}_{k}": str(v) for k, v in new.spec_paths.items()})
+            turn.reply += said + (" " + new.text if new.text else "")
+            turn.realizable = new.realizable
+            turn.reply_kind = new.kind
+            if new.kind == PLAN and new.controller is not None:
+                reply = new
+                continue
+            turn.success = False if new.kind != PLAN else turn.success
+            turn.question = new.question.text if new.kind == QUESTION and new.question else None
             return
-        steps = self.simulation.max_steps or 4 * len(self.world.capsule_ids) + 10
-        result = run_mission(reply.controller, reply.encoding, sim, reply.mission_goal,
-                             max_steps=steps, config=self.simulation.executive)
-        turn.mission = result
+
+    def _after_flight(self, sim: Simulator, result: MissionResult) -> str | None:
+        """The world model after a flight: where the robot is and what it holds; its final capsule."""
         self._pose = (result.final_state.position, result.final_state.attitude)
-        turn.success = bool(result.success)
-        turn.path = list(result.path)
-        turn.failure_reason = result.failure_reason
-        turn.timings["flight_sim_s"] = round(result.sim_time_s, 3)
-        turn.timings["mission_wall_ms"] = round(result.wall_time_s * 1000.0, 3)
         final = result.final_state.capsule
         if final is not None and final in self.world and (final != self.world.robot_capsule
                                                          or len(result.path) > 1):
@@ -290,26 +383,16 @@ class Session:
                 self.controller.set_world(self.world.with_location(obj, self.world.robot))
             if obj in self.world:   # what the robot holds is where the robot is
                 self.controller.set_world(self.world.with_position(obj, self.world[self.world.robot].position))
-        names = " → ".join(display_name(self.world, c) for c in result.path)
-        self.log(f"mission on {turn.utterance!r}: success={result.success} path={result.path} "
-                 f"sim_time_s={result.sim_time_s:.1f}")
-        if result.success:
-            goal = getattr(reply, "goal", None)
-            if goal is not None and goal.action == "pickup" and goal.target in self.world:
-                what = object_phrase(self.world, goal.target)
-                turn.reply += (f" Done: I flew {names} in {result.sim_time_s:.0f} s and picked up {what}."
-                               if len(result.path) > 1 else f" Done: I picked up {what}.")
-            else:
-                turn.reply += f" Done: I flew {names} in {result.sim_time_s:.0f} s."
-        else:
-            self.log(f"mission failed on {turn.utterance!r}: {result.failure_reason}", level=logging.WARNING)
-            where = f"I stopped in {display_name(self.world, final)}" if final in self.world \
-                else "I stopped between modules"
-            turn.reply += f" I could not finish: {failure_words(self.world, result)}. {where}."
-        if self.save_missions:
-            self._missions += 1
-            result.save(self.run_dir / "missions" / f"{self._missions:03d}")
+        return final
 
+
+def _joined(path: Sequence[str], more: Sequence[str]) -> list[str]:
+    """Two flights' capsule paths as one (the second starts where the first ended)."""
+    out = list(path)
+    more = list(more)
+    if out and more and out[-1] == more[0]:
+        more = more[1:]
+    return out + more
 
 
 def station_for(world: World) -> Station:

@@ -257,6 +257,26 @@ class StateController:
             world = world.with_location(robot, capsule)
         self._world = world.with_position(robot, position if position is not None else world[capsule].position)
 
+    def hatch_closed(self, a: str, b: str, goal: Goal, prefix: str = "") -> Reply:
+        """The executive found the hatch between ``a`` and ``b`` closed while working on ``goal``:
+        the connection leaves the world model, is remembered as closed (no repair question offers
+        it again), and ``goal`` is planned anew from where the robot is (a plan, or the diagnosis
+        and a question, as for any command)."""
+        timings: dict[str, float] = {}
+        t0 = time.perf_counter()
+        if self._world.is_connected(a, b):
+            self._world = self._world.without_connection(a, b)
+        self._ruled_out.update({Symbol.make("connected", a, b), Symbol.make("connected", b, a)})
+        self._question = None
+        self._suspended = None
+        self._deferred = None
+        self._session = None
+        reply = self._plan(goal, prefix, True, timings)
+        reply.timings = {**timings, **reply.timings}
+        reply.timings["total_ms"] = _ms(time.perf_counter() - t0)
+        self.history.append(reply)
+        return reply
+
     # --- the loop -----------------------------------------------------------------------
     def handle(self, grounding: Any) -> Reply:
         """Act on a grounded utterance (see the module docstring)."""

@@ -12,10 +12,17 @@ When standard input is not a terminal it reads one utterance per line, so
 scripts and tests can drive it; ``--json`` prints one JSON object per reply,
 with ``kind`` the utterance's kind (action, declarative, question, negated,
 social, stop, unsupported, concept, unknown; ``answer`` for a yes/no),
-``reply``, ``reply_kind``, ``realizable``, ``success`` and ``path``.
+``reply``, ``reply_kind``, ``realizable``, ``success``, ``path`` (every capsule
+entered, in order, the start included, across replanning) and ``replans``.
 No internal error text reaches the operator: a failure is said in words and
 logged in full to ``RUN_DIR/session.log`` (with ``--run-dir``) and, with
 ``--verbose``, to stderr; ``failure_reason`` in the JSON is its category only.
+With ``--true-world FILE`` the simulator flies that world (the station as it
+truly is) while the robot plans on ``--world`` (what it believes): a hatch
+between capsules the robot believes connected that the true world lacks is
+closed. When the robot finds a hatch closed it takes the connection off its
+map, says so, plans again from where it is and flies on (or explains and asks
+when no way is left); ``replans`` in the JSON lists each fact learnt.
 World changes persist for the session; ``--save-world FILE`` writes the final
 world model (atomically) when the session ends.
 """
@@ -32,6 +39,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description=plain_text(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--model", required=True, help="model directory written by `dcg train`")
     p.add_argument("--world", required=True, help="world YAML file or name in configs/worlds")
+    p.add_argument("--true-world", metavar="FILE",
+                   help="the world as it truly is, flown by the simulator (default: the believed --world)")
     p.add_argument("--json", action="store_true", help="one JSON object per reply")
     p.add_argument("--save-world", metavar="FILE", help="write the world model here when the session ends")
     p.add_argument("--run-dir", metavar="DIR", help="keep specs and mission results here")
@@ -59,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
         logger.setLevel(logging.INFO)
     grounder = Grounder.load(args.model)
     world = resolve_world(args.world)
-    session = Session(grounder, world, run_dir=args.run_dir,
+    true_world = resolve_world(args.true_world) if args.true_world else None
+    session = Session(grounder, world, run_dir=args.run_dir, true_world=true_world,
                       simulation=SimulationOptions(enabled=not args.no_sim, flight_mode=args.flight_mode))
     interactive = sys.stdin.isatty() and not args.json
 

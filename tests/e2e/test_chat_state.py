@@ -75,7 +75,11 @@ def test_a_failed_mission_is_said_in_words_and_logged_in_full(tmp_path, paper_mo
                 simulation=SimulationOptions(faults={"closed_hatches": [["harmony", "columbus"]]}))
     t = s.handle("go to the columbus capsule")
     assert t.success is False
-    assert "I could not finish: the hatch from Harmony to Columbus is closed. I stopped in Harmony." in t.reply
+    # the robot learns the closed hatch, replans from Harmony, and (with no other way) explains and asks
+    assert ("The hatch from Harmony to Columbus is closed, so I have taken that connection off my map and "
+            "planned again from Harmony." in t.reply)
+    assert t.replans == [{"closed": ["harmony", "columbus"], "at": "harmony"}]
+    assert t.reply_kind == "question" and t.question
     _clean(t.reply)
     assert t.to_json()["failure_reason"] == "blocked"
     log = (tmp_path / "session.log").read_text()

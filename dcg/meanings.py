@@ -41,6 +41,8 @@ MEANING_FORMS: dict[str, tuple[str, ...]] = {
     "unsupported": ("speech_act", "unsupported"),
 }
 UNCLEAR = "unclear"
+#: Where a corpus keeps its meaning sets: ``<corpus dir>/free/<name>.jsonl``.
+MEANING_SET_DIR = "free"
 _KEYS = {"id", "utterance", "world", "meaning", "voice", "writer", "note"}
 
 
@@ -80,6 +82,11 @@ class MeaningExample:
     def in_scope(self) -> bool:
         """Whether the robot should act on it (a command or a fact)."""
         return self.meaning is not None and self.meaning.kind in (ACTION, DECLARATIVE)
+
+
+def meaning_set_path(corpus_dir: str | os.PathLike, name: str) -> Path:
+    """The file of the meaning set ``name`` of the corpus in ``corpus_dir`` (it may not exist)."""
+    return Path(corpus_dir) / MEANING_SET_DIR / f"{name}.jsonl"
 
 
 def load_meaning_set(path: str | os.PathLike, world_dirs: tuple[str | os.PathLike, ...] = ()

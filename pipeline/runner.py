@@ -109,12 +109,12 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print, *,
                            "train_time_s": round(tr.train_s, 3), "train_root_accuracy": round(acc, 4)}
         log(f"trained on {tr.n_examples} examples in {tr.train_s:.2f} s -> {model_dir}")
         # 2. evaluate: the blind sets first, then the corpus splits
-        from dcg.meanings import load_meaning_set
+        from dcg.meanings import load_meaning_set, meaning_set_path
         from eval.outcomes import rates
 
         report["free"] = {}
         for name in cfg["evaluate"]["meaning_sets"]:
-            path = resolve_path(tcfg["corpus"]["path"]) / "free" / f"{name}.jsonl"
+            path = meaning_set_path(resolve_path(tcfg["corpus"]["path"]), name)
             with tracking.run(cfg["mlflow"]["experiment"], run_name=f"evaluate:{name}", tracking_uri=uri,
                               nested=True, kind="evaluate", **stage,
                               tags={"dcg.split": name, "dcg.parsed": "true"},

@@ -76,7 +76,9 @@ def run(args: argparse.Namespace) -> int:
             set_path(cfg, keys, value)
         cfg = check_train_config(validate(cfg, TRAIN_SCHEMA, f"{args.model} (model config)"))
     split = args.split or cfg["corpus"]["eval_split"]
-    meaning_set = resolve_path(cfg["corpus"]["path"]) / "free" / f"{split}.jsonl"
+    from dcg.meanings import meaning_set_path
+
+    meaning_set = meaning_set_path(resolve_path(cfg["corpus"]["path"]), split)
     if meaning_set.is_file():
         return run_meaning_set(args, grounder, cfg, meaning_set)
     corpus = load_corpus(resolve_path(cfg["corpus"]["path"]))

@@ -26,7 +26,8 @@ demo: $(VENV)/.core
 	$(BIN)/dcg run configs/pipeline.yaml
 
 # Lint and type check (settings in pyproject.toml): ruff and mypy on every package, mypy strict
-# on dcg/ and the control code (pipeline/control/). `make test` runs them first.
+# on dcg/, the control code (pipeline/control/), synthesis and the simulator (pipeline/synthesis/,
+# pipeline/sim/). `make test` runs them first.
 check: $(VENV)/.test
 	$(BIN)/ruff check dcg features train eval pipeline
 	$(BIN)/mypy

@@ -190,6 +190,21 @@ def pick_examples(examples, space_size, k: int):
     return sorted(examples, key=lambda e: (space_size[id(e)], e.id))[:k]
 
 
+#: The wall-time series of a timing plot: grey and dotted, for reference beside the CPU time.
+WALL_STYLE = {"color": "0.6", "linestyle": ":", "marker": "."}
+
+
+def range_series(label: str, rows: list[dict], x: str, mid: str, low: str, high: str) -> dict:
+    """A plotted series of the rows' ``mid`` values against ``x``, with ``low``-``high`` as its range."""
+    return {"label": label, "x": [r[x] for r in rows], "y": [r[mid] for r in rows],
+            "lo": [r[low] for r in rows], "hi": [r[high] for r in rows]}
+
+
+def wall_series(rows: list[dict], x: str, wall: str) -> dict:
+    """The median wall time of the rows against ``x`` (the reference line of a CPU-time plot)."""
+    return {"label": "wall (median)", "x": [r[x] for r in rows], "y": [r[wall] for r in rows], "style": WALL_STYLE}
+
+
 def md_table(header: list[str], rows: list[list]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---:" for _ in header) + "|"]
     lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
@@ -409,25 +424,20 @@ def main(argv=None) -> int:
     write_csv(out_dir / f"grounding_length{suffix}.csv", len_rows)
     write_csv(out_dir / f"training_corpus_size{suffix}.csv", train_rows)
     budget = [{"value": BUDGET_MS, "label": f"budget {BUDGET_MS:g} ms per utterance"}]
-    wall_style = {"color": "0.6", "linestyle": ":", "marker": "."}
     plots = [
         save_plot(out_dir / f"grounding_symbols{suffix}.png",
-                  [{"label": "CPU (median over utterances, range)", "x": [r["symbols_median"] for r in sym_rows],
-                    "y": [r["cpu_ms_p50"] for r in sym_rows], "lo": [r["cpu_ms_min"] for r in sym_rows],
-                    "hi": [r["cpu_ms_max"] for r in sym_rows]},
-                   {"label": "wall (median)", "x": [r["symbols_median"] for r in sym_rows],
-                    "y": [r["wall_ms_p50"] for r in sym_rows], "style": wall_style}],
+                  [range_series("CPU (median over utterances, range)", sym_rows, "symbols_median", "cpu_ms_p50",
+                                "cpu_ms_min", "cpu_ms_max"),
+                   wall_series(sym_rows, "symbols_median", "wall_ms_p50")],
                   xlabel="symbols in the world's space", ylabel="grounding time per utterance (ms)",
                   title="DCG grounding time vs symbol-space size", logx=True, logy=True, refs=budget,
                   caption=f"Per utterance the median of {sweep_repeats} repeats (gold trees, warm tables), then "
                           f"the median and range over the {len(sweep_ex)} utterances. CPU time (this process) "
                           "is the figure a busy machine does not inflate; wall time for reference."),
         save_plot(out_dir / f"grounding_length{suffix}.png",
-                  [{"label": "CPU (median over utterances, range)", "x": [r["words"] for r in len_rows],
-                    "y": [r["cpu_ms_p50"] for r in len_rows], "lo": [r["cpu_ms_min"] for r in len_rows],
-                    "hi": [r["cpu_ms_max"] for r in len_rows]},
-                   {"label": "wall (median)", "x": [r["words"] for r in len_rows],
-                    "y": [r["wall_ms_p50"] for r in len_rows], "style": wall_style}],
+                  [range_series("CPU (median over utterances, range)", len_rows, "words", "cpu_ms_p50",
+                                "cpu_ms_min", "cpu_ms_max"),
+                   wall_series(len_rows, "words", "wall_ms_p50")],
                   xlabel="utterance length (words)", ylabel="grounding time per utterance (ms)",
                   title="DCG grounding time vs utterance length", logy=True, refs=budget,
                   caption=f"Test split in its own worlds; per utterance the median of {repeats} repeats, then "
@@ -438,21 +448,17 @@ def main(argv=None) -> int:
     if ok_train:
         plots += [
             save_plot(out_dir / f"training_time{suffix}.png",
-                      [{"label": f"CPU (median and range of {train_repeats} runs)" if train_repeats > 1 else "CPU", "x": [r["examples"] for r in ok_train],
-                        "y": [r["train_cpu_s_median"] for r in ok_train],
-                        "lo": [r["train_cpu_s_min"] for r in ok_train],
-                        "hi": [r["train_cpu_s_max"] for r in ok_train]},
-                       {"label": "wall (median)", "x": [r["examples"] for r in ok_train],
-                        "y": [r["train_wall_s_median"] for r in ok_train], "style": wall_style}],
+                      [range_series(f"CPU (median and range of {train_repeats} runs)" if train_repeats > 1
+                                    else "CPU", ok_train, "examples", "train_cpu_s_median", "train_cpu_s_min",
+                                    "train_cpu_s_max"),
+                       wall_series(ok_train, "examples", "train_wall_s_median")],
                       xlabel="synthetic training examples", ylabel="training time (s)",
                       title="DCG training time vs corpus size", logx=True, logy=True, xticks="data",
                       caption="Featurising + fitting + the parser, each run in its own child process; CPU "
                               "time of that process plotted, wall time for reference."),
             save_plot(out_dir / f"training_memory{suffix}.png",
-                      [{"label": "max RSS", "x": [r["examples"] for r in ok_train],
-                        "y": [r["max_rss_mb_median"] for r in ok_train],
-                        "lo": [r["max_rss_mb_min"] for r in ok_train],
-                        "hi": [r["max_rss_mb_max"] for r in ok_train]}],
+                      [range_series("max RSS", ok_train, "examples", "max_rss_mb_median", "max_rss_mb_min",
+                                    "max_rss_mb_max")],
                       xlabel="synthetic training examples", ylabel="peak memory (MB, max RSS)",
                       title="DCG training peak memory vs corpus size", logx=True, xticks="data",
                       caption=f"Peak resident memory of each run's own process (libraries included); median "

@@ -18,7 +18,10 @@ figures do), reporting
 
 * root accuracy: the root phrase's grounding set is exactly right;
 * complete-tree accuracy: every phrase's set is exactly right;
-* seconds per example (grounding only) and per fold (training).
+* milliseconds per example (grounding only; median and 95th percentile, wall and CPU
+  time, and the CPU time of the first grounding in each world, which builds its
+  feature tables) and seconds per fold (training, wall and CPU). On a machine shared
+  with other work the wall times count the others' load too; the CPU times do not.
 
 The symbol dictionary that builds each world's space is scraped from the
 training folds only (``--dictionary fold``, the default; ``corpus`` uses the
@@ -34,10 +37,11 @@ navigation_corpus/objects_in_groups fold 0: 6/15 complete trees, ~200 s per
 example, 385 s and 1.2 GB to train.
 
 Prints a markdown table next to h2sl's recorded figures (with the ratio of the
-seconds per example, and the machine and versions). ``--share-values`` merges overlapping value sets of the fold's dictionary
-(:func:`dcg.h2sl_space.share_values`: a relation seen only as spatial_relation(near)
-becomes a candidate for region(near,Y) too). It helps example_corpus and blows up
-objects_in_groups' spaces (98 -> ~8,600 symbols), so it is off by default.
+seconds per example, and the machine and versions). ``--share-values`` merges
+overlapping value sets of the fold's dictionary (:func:`dcg.h2sl_space.share_values`:
+a relation seen only as spatial_relation(near) becomes a candidate for region(near,Y)
+too). It helps example_corpus and blows up objects_in_groups' spaces (98 -> ~8,600
+symbols), so it is off by default.
 
 Results are written as JSON
 to ``h2sl_cv_<corpus>[.quick].json`` and the folds as CSV to
@@ -87,6 +91,18 @@ def intervals(k_complete: int, k_root: int, n: int) -> dict:
     from eval.metrics import wilson
 
     return {"complete_ci": wilson(k_complete, n).as_dict(), "root_ci": wilson(k_root, n).as_dict()}
+
+
+def latency(wall_ms: list[float], cpu_ms: list[float], cold_cpu_ms: list[float]) -> dict:
+    """Median and 95th percentile of the grounding times (ms): wall, CPU, and the CPU time of the
+    first grounding in each world (which builds the feature tables of its space)."""
+    import numpy as np
+
+    out = {}
+    for name, xs in (("", wall_ms), ("cpu_", cpu_ms), ("cold_cpu_", cold_cpu_ms)):
+        out[f"{name}median_ms"] = round(float(np.median(xs)), 3)
+        out[f"{name}p95_ms"] = round(float(np.percentile(xs, 95)), 3)
+    return out
 
 
 def import_corpus(h2sl_root: Path, name: str, work: Path) -> Path:
@@ -155,9 +171,10 @@ def run_cv(corpus_dir: Path, k: int, only_fold: int | None, dictionary: str, end
             fc = FoldCorpus(corpus.symbol_space, space_of)
         else:
             fc = corpus
-        t0 = time.perf_counter()
+        # wall and CPU time both: the machine may be shared, and wall time then counts the others
+        t0, c0 = time.perf_counter(), time.process_time()
         grounder, report = train_grounder(cfg, corpus=fc, examples=train, fit_parser=end_to_end)
-        train_s = time.perf_counter() - t0
+        train_s, train_cpu_s = time.perf_counter() - t0, time.process_time() - c0
         space_ms, cold_ms = {}, {}
         for e in test:
             t1 = time.process_time()
@@ -198,19 +215,26 @@ def run_cv(corpus_dir: Path, k: int, only_fold: int | None, dictionary: str, end
             rows.append(row)
         fr = {"fold": f, "train_examples": len(train), "test_examples": len(test), "root": n_root,
               "complete": n_complete, **intervals(n_complete, n_root, len(test)), "train_s": round(train_s, 3),
+              "train_cpu_s": round(train_cpu_s, 3), "featurize_s": round(report.featurize_s, 3),
+              "fit_s": round(report.fit_s, 3),
               "median_ms_per_example": round(statistics.median(times) * 1e3, 3),
-              "mean_ms_per_example": round(statistics.mean(times) * 1e3, 3)}
+              "mean_ms_per_example": round(statistics.mean(times) * 1e3, 3),
+              **latency([t * 1e3 for t in times], [c * 1e3 for c in cpu_times], list(cold_ms.values()))}
         if end_to_end:
             fr.update(e2e_root=n_e2e_root, e2e_complete=n_e2e_complete,
                       e2e_median_ms=round(statistics.median(e2e_times) * 1e3, 3))
         per_fold.append(fr)
         log(f"fold {f}: {n_complete}/{len(test)} complete, {n_root}/{len(test)} root, "
-            f"train {train_s:.2f}s, {fr['median_ms_per_example']:.2f} ms/example"
+            f"train {train_s:.2f}s ({train_cpu_s:.2f}s CPU), {fr['median_ms_per_example']:.2f} ms/example "
+            f"(p95 {fr['p95_ms']:.2f}; CPU median {fr['cpu_median_ms']:.2f}, p95 {fr['cpu_p95_ms']:.2f})"
             + (f"; end-to-end {n_e2e_complete} complete, {n_e2e_root} root" if end_to_end else ""))
     n = sum(fr["test_examples"] for fr in per_fold)
     total = {"examples": n, "root": sum(fr["root"] for fr in per_fold),
              "complete": sum(fr["complete"] for fr in per_fold),
              "train_s_mean": round(statistics.mean(fr["train_s"] for fr in per_fold), 3),
+             "train_cpu_s_mean": round(statistics.mean(fr["train_cpu_s"] for fr in per_fold), 3),
+             "train_cpu_s_max": round(max(fr["train_cpu_s"] for fr in per_fold), 3),
+             **latency([r["ms"] for r in rows], [r["cpu_ms"] for r in rows], [r["cold_cpu_ms"] for r in rows]),
              "ms_per_example_median": round(statistics.median(r["ms"] for r in rows), 3),
              "ms_per_example_mean": round(statistics.mean(r["ms"] for r in rows), 3),
              "cpu_ms_per_example_median": round(statistics.median(r["cpu_ms"] for r in rows), 3),
@@ -256,10 +280,11 @@ def markdown(args, t: dict, h: dict | None, folds_rows: list[dict]) -> str:
              f"{t['root']} ({t['root_acc']:.0%}) | {t['ms_per_example_median']:.2f} | {t['train_s_mean']:.2f} |"]
     ci = lambda c: f"[{c['low']:.2f}, {c['high']:.2f}]"  # noqa: E731
     lines[-1] += f"\n\ncomplete trees {ci(t['complete_ci'])}, roots {ci(t['root_ci'])} (Wilson 95%)"
-    lines += ["", "| fold | examples | complete trees | roots | ms per example (mean) | train s |",
-              "|---:|---:|---:|---:|---:|---:|"]
+    lines += ["", "| fold | examples | complete trees | roots | ms per example: median, p95 (CPU median, p95) "
+              "| train s (CPU) |", "|---:|---:|---:|---:|---:|---:|"]
     lines += [f"| {fr['fold']} | {fr['test_examples']} | {fr['complete']} {ci(fr['complete_ci'])} | "
-              f"{fr['root']} {ci(fr['root_ci'])} | {fr['mean_ms_per_example']:.2f} | {fr['train_s']:.2f} |"
+              f"{fr['root']} {ci(fr['root_ci'])} | {fr['median_ms']:.2f}, {fr['p95_ms']:.2f} "
+              f"({fr['cpu_median_ms']:.2f}, {fr['cpu_p95_ms']:.2f}) | {fr['train_s']:.2f} ({fr['train_cpu_s']:.2f}) |"
               for fr in folds_rows]
     if h:
         lines.append(f"| h2sl (recorded, all {h['examples']} examples) | {h['examples']} | {h['complete']} | "
@@ -324,15 +349,18 @@ def main(argv=None) -> int:
     t = result["total"]
     log(f"{args.corpus}: DCG {t['complete']}/{t['examples']} complete trees ({t['complete_acc']:.0%}), "
         f"{t['root']}/{t['examples']} roots ({t['root_acc']:.0%}), {t['ms_per_example_median']:.2f} ms "
-        f"median per example (CPU {t['cpu_ms_per_example_median']:.2f}; first grounding in a new world "
-        f"{t['cold_cpu_ms_per_example_median']:.2f} ms CPU, building its space "
-        f"{t['space_cpu_ms_per_example_median']:.2f}), {t['train_s_mean']:.2f} s per fold to train")
+        f"median per example, p95 {t['p95_ms']:.2f} (CPU {t['cpu_ms_per_example_median']:.2f}, p95 "
+        f"{t['cpu_p95_ms']:.2f}; first grounding in a new world {t['cold_cpu_ms_per_example_median']:.2f} ms CPU, "
+        f"p95 {t['cold_cpu_p95_ms']:.2f}, building its space {t['space_cpu_ms_per_example_median']:.2f}), "
+        f"{t['train_s_mean']:.2f} s per fold to train ({t['train_cpu_s_mean']:.2f} s CPU, max "
+        f"{t['train_cpu_s_max']:.2f})")
     h = H2SL.get(args.corpus)
     if h:
         log(f"h2sl (same folds): {h['complete']}/{h['examples']} complete, "
             + (f"{h['root']}/{h['examples']} roots, " if "root" in h else "")
             + f"{h['s_per_example']} s per example")
-    stem = f"h2sl_cv_{Path(args.corpus).name if Path(args.corpus).is_absolute() else args.corpus.replace('/', '__')}{'.quick' if args.quick else ''}"
+    name = Path(args.corpus).name if Path(args.corpus).is_absolute() else args.corpus.replace("/", "__")
+    stem = f"h2sl_cv_{name}{'.quick' if args.quick else ''}"
     out = Path(args.out) if args.out else results_dir() / f"{stem}.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     from dcg.world import atomic_write_text

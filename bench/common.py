@@ -22,7 +22,7 @@ import statistics
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
-from dcg.world import atomic_write_text
+from dcg.world import atomic_write_bytes, atomic_write_text
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_RESULTS = HERE / "results"
@@ -179,8 +179,12 @@ def _write(fig, path: Path) -> Path | None:
     import matplotlib.pyplot as plt
 
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
+    # the fixed margins of make_plot clip a y label beside wide tick labels ("100,000"): the saved
+    # area grows to what is drawn; written whole or not at all (a killed benchmark leaves the old plot)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", bbox_inches="tight", pad_inches=0.08)
     plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
     return path
 
 

@@ -47,7 +47,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 
 from .fragment import AnnotationError, annotate, relation_holds
-from .lexicon import COMMAND_VERBS, TYPE_SYNONYMS, is_english_word, pos_of, word_classes
+from .lexicon import COMMAND_VERBS, NOT_NAME_PARTS, TYPE_SYNONYMS, is_english_word, numbered_names, pos_of, word_classes
 from .space import CONTAINER_TYPES
 from .symbols import Symbol
 from .text import tokenize, within_one_edit
@@ -58,7 +58,8 @@ __all__ = ["annotate_meaning", "chunk_parse", "find_mentions", "Mention", "CHUNK
 
 #: Bumped whenever the brackets change: a model is trained on one version's trees, and
 #: :class:`train.grounder.Grounder` refuses to parse with another (retrain the model).
-CHUNKER_VERSION = 2   # 2: task phrases (steps, avoidance, conditions, repetition)
+CHUNKER_VERSION = 3   # 2: task phrases (steps, avoidance, conditions, repetition); 3: numbered names,
+# no pronoun parts, clipped module names
 
 # --- mentions -------------------------------------------------------------------------------
 #: Words that may follow a capsule's name without changing it ("the harmony module").
@@ -105,6 +106,7 @@ class _Names:
             else:
                 t = o.type.replace("_", " ")
                 names = set(o.names) | {t, t + "s", t + "es"} | set(TYPE_SYNONYMS.get(o.type, ()))
+                names |= set(numbered_names(o.id, o.type))     # "drill two" is drill_2
             for n in names:
                 toks = n.split()
                 self.max_len = max(self.max_len, len(toks))
@@ -112,7 +114,9 @@ class _Names:
             if o.is_capsule:
                 for n in o.all_names():
                     for w in n.split():
-                        if w not in GENERIC_NAME_WORDS and pos_of(w) != "CD":   # not "the one"
+                        # not "the one", and not the pronoun "i" of "i hab"
+                        if w not in GENERIC_NAME_WORDS and len(w) > 1 \
+                                and pos_of(w) not in NOT_NAME_PARTS:
                             self.part.setdefault(w, set()).add(o.id)
 
     def lookup(self, tokens: Sequence[str]) -> set[str]:
@@ -122,10 +126,13 @@ class _Names:
             return hit
         if len(tokens) == 1 and len(key) >= 5 and not is_english_word(tokens[0]):
             found: set[str] = set()
+            clipped: set[str] = set()
             for name, ids in self.exact.items():
                 if " " not in name and within_one_edit(key, name):
-                    found |= ids
-            return found
+                    found |= ids      # a typo ("hamrony")
+                elif len(name) > len(key) and name.startswith(key) and all(self.world[i].is_capsule for i in ids):
+                    clipped |= ids    # a module's name clipped ("tranq", "colum")
+            return found or (clipped if len(clipped) == 1 else set())
         return set()
 
 

@@ -16,6 +16,13 @@ repetition          patrol, again, laps, rounds, over and over     a patrol
 avoidance           without, avoid, not through, stay out, skip    an avoidance
 a reaction          whenever, every time, calls, closed, blocked   a reaction or an until/after
 a capsule           "... and the cupola"                           that capsule
+an open question    whether; confirm if, check if, see if          nothing: the words ask, so no
+                                                                   command or fact is acted on
+a yes/no question   "does your graph have ...", "is columbus       nothing (an auxiliary first, then
+                    joined to ...", "has the drill been moved"     not "you"/"it"/"there")
+an embedded         "tell me where the drill has got to",          nothing: a question, even with
+wh-question         "do you know what's in harmony"                a verb of fetching in it
+a negated place     "the hammer is not in the crate, ..."          a place other than the one denied
 ==================  =============================================  ==============================
 
 The cues are closed lists of words (below), not learnt: they only ever *withhold* action, so a cue
@@ -51,6 +58,30 @@ REACT_WORDS = frozenset({"whenever", "calls", "call", "calling", "called", "ping
 REACT_PAIRS = frozenset({("every", "time"), ("each", "time"), ("as", "soon")})
 
 
+#: "confirm whether the airlock connects to halo", "check if the drill is in the jem": the content is
+#: asked about, not asserted or commanded
+ASK_WORDS = frozenset({"whether"})
+ASK_PAIRS = frozenset({(verb, "if") for verb in ("confirm", "check", "verify", "see", "wonder", "ask")}
+                      | {(verb, wh) for verb in ("me", "us", "wonder", "ask", "remind")
+                         for wh in ("where", "where's", "what", "what's", "which", "whether")})
+#: "do you know where ..." asks; "I don't know where it is, could you fetch it" does not
+ASK_TRIPLES = frozenset({("you", "know", wh) for wh in ("where", "where's", "what", "what's", "which", "whether")})
+#: words that deny what follows ("not in the crate", "isn't in the bag", "no longer in")
+DENIAL_WORDS = frozenset({"not", "isn't", "aren't", "wasn't", "weren't", "ain't", "never", "longer", "nowhere"})
+
+
+#: an auxiliary that opens a yes/no question about something other than the listener ("does your
+#: graph have an edge ...", "is harmony joined to ..."); "is it possible for you to ...", "would you"
+#: and "can you" stay requests
+YES_NO_OPENERS = frozenset({"does", "did", "is", "are", "was", "were", "has", "have", "doesn't", "isn't"})
+_LISTENER = frozenset({"you", "u", "ya", "it", "there", "we", "i", "possible", "ok", "okay"})
+
+
+def _asks_yes_no(tokens: Sequence[str]) -> bool:
+    words = [w for w in tokens if w not in ("astrobee", "robot", "hey", "ok", "okay", "so", "um", "uh")]
+    return len(words) > 1 and words[0] in YES_NO_OPENERS and words[1] not in _LISTENER
+
+
 def _has(tokens: Sequence[str], words: frozenset[str], pairs: frozenset[tuple[str, str]] = frozenset()) -> bool:
     if any(t in words for t in tokens):
         return True
@@ -67,9 +98,29 @@ def _named_capsules(tokens: Sequence[str], world: World) -> set[str]:
     return out
 
 
+def _denied_places(tokens: Sequence[str], world: World) -> set[str]:
+    """Places the words deny something is in: a mention with a denial word at most three words
+    before it ("not in the crate", "isn't inside the bag any more")."""
+    from .chunker import find_mentions
+
+    out: set[str] = set()
+    for m in find_mentions(list(tokens), world):
+        if len(m.ids) == 1 and any(t in DENIAL_WORDS or t.endswith("n't") for t in tokens[max(0, m.start - 3):m.start]):
+            out |= set(m.ids)
+    return out
+
+
 def uncovered(tokens: Sequence[str], world: World, root: Sequence[Symbol], kind: Kind,
               task: Task | None) -> str | None:
     """What the words say that the reading to be acted on leaves out (a reason), or None."""
+    if kind.acts and (_has(tokens, ASK_WORDS, ASK_PAIRS) or _asks_yes_no(tokens)
+                      or any(tri in ASK_TRIPLES for tri in zip(tokens, tokens[1:], tokens[2:]))):
+        return "the words ask whether something is so; they do not say it is, or ask me to do it"
+    if kind == Kind.DECLARATIVE:
+        denied = _denied_places(tokens, world)
+        places = {str(sym.args[1]) for sym in root if sym.cls == "located"}
+        if places & denied:
+            return f"the words say the object is not in {', '.join(sorted(places & denied))}"
     if kind == Kind.TASK and task is not None:
         named = _named_capsules(tokens, world) - {world.robot_capsule}
         missing = sorted(named - task.capsules())

@@ -39,7 +39,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from .errors import DCGError
+from .errors import DCGError, SymbolSyntaxError
 from .space import SymbolSpace
 from .symbols import SYMBOL_CLASSES, Symbol
 from .tree import Phrase
@@ -255,22 +255,55 @@ def generate_space(world: World, dictionary: Mapping[str, Any]) -> SymbolSpace:
                     raise DCGError(f"symbol dictionary: unknown slot kind {kind!r} in class {cls!r}")
                 domains.append(dom)
             obj_slots = [i for i, s in enumerate(sch["slots"]) if s["kind"] == "object"]
+            positional = [i for i, s in enumerate(sch["slots"]) if s["positional"]]
+            # attribute slots by key, as Symbol.make orders them (a key twice: the last slot's value)
+            keyed = {s["key"]: i for i, s in enumerate(sch["slots"]) if not s["positional"]}
+            by_key = sorted(keyed.items())
+            # what Symbol.make checks and canonicalises concerns registered classes only: the
+            # others (h2sl's) are built directly, the same symbols without the per-symbol checks
+            direct = (cls not in SYMBOL_CLASSES and _valid_class_name(cls)
+                      and all(isinstance(v, (str, Symbol)) for i in positional for v in domains[i]))
             for combo in itertools.product(*domains):
                 # two object slots of one symbol name two different objects (payload != reference)
                 if len(obj_slots) > 1 and len({combo[i] for i in obj_slots}) < len(obj_slots):
                     continue
-                args = [v for v, s in zip(combo, sch["slots"]) if s["positional"]]
-                attrs = {s["key"]: v for v, s in zip(combo, sch["slots"]) if not s["positional"]}
-                out.append(Symbol.make(cls, *args, **attrs))
+                if direct:
+                    out.append(Symbol(cls, tuple(combo[i] for i in positional),
+                                      tuple((k, combo[i]) for k, i in by_key)))
+                else:
+                    out.append(Symbol.make(cls, *(combo[i] for i in positional),
+                                           **{k: combo[i] for k, i in by_key}))
         memo[cls] = out
         return out
 
     syms: list[Symbol] = []
     for cls in classes:
         syms.extend(gen(cls))
-    space = SymbolSpace.from_symbols(world, syms)
+    space = _ordered_space(world, syms)
     space.cache[OBSERVED_SPACE_KEY] = True
     return space
+
+
+def _valid_class_name(cls: str) -> bool:
+    try:
+        Symbol.make(cls)
+    except SymbolSyntaxError:
+        return False    # Symbol.make says why, for each symbol, as before
+    return True
+
+
+def _ordered_space(world: World, symbols: list[Symbol]) -> SymbolSpace:
+    """``SymbolSpace.from_symbols(world, symbols)``, faster for a generated space: symbols order
+    by (class, text), so duplicates are found and sorted by that key (strings hash and compare
+    once) instead of by hashing and comparing the nested symbols; two different symbols with
+    one text, were there any, would leave the order to ``from_symbols``."""
+    by_key: dict[tuple[str, str], Symbol] = {}
+    for sym in symbols:
+        seen = by_key.setdefault((sym.cls, sym.text), sym)
+        if seen is not sym and seen != sym:
+            return SymbolSpace.from_symbols(world, symbols)
+    ordered = tuple(by_key[k] for k in sorted(by_key))
+    return SymbolSpace(world, ordered, {s: i for i, s in enumerate(ordered)})
 
 
 # --- the sidecar of an imported corpus ------------------------------------------------

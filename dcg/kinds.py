@@ -26,6 +26,15 @@ unknown        empty, several actions or facts, executable symbols mixed with
                are incomplete or are mixed with anything else: conflicting readings
                are never acted on
 =============  ================================================================
+
+Two readings that say the same thing in two notations are written one way by
+:func:`canonical_root` before the policy looks at them: ``visit(X)`` beside
+``action(navigate,X)`` and nothing else is the command ("head over to X"), and
+``negated(navigate,X)`` beside ``avoid(X)`` for the same capsules is the one
+avoidance ("don't go in X"). A lone ``visit(X)`` stays as grounded (not
+understood): on the dev sets it was as often a partial reading of something
+else ("could you pressurize the airlock") as a command. Any other mixture stays
+as grounded.
 """
 
 from __future__ import annotations
@@ -65,6 +74,26 @@ class Kind(str, Enum):
 
 def _texts(symbols: Sequence[Symbol]) -> str:
     return " ".join(s.text for s in symbols)
+
+
+def canonical_root(root: Sequence[Symbol]) -> tuple[Symbol, ...]:
+    """The root with equivalent readings written one way (see the module docstring).
+
+    ``(action(navigate,X), visit(X))`` becomes ``(action(navigate,X),)``;
+    ``avoid(X)...`` with ``negated(navigate,X)...`` naming the same capsules becomes
+    the avoidance alone. Everything else is returned as is.
+    """
+    root = tuple(root)
+    visits = {str(s.args[0]) for s in root if s.cls == "visit"}
+    navigations = {str(s.args[1]) for s in root if s.kind == ACTION and s.args[0] == "navigate"}
+    if len(visits) == 1 and navigations == visits \
+            and all(s.cls == "visit" or (s.kind == ACTION and s.args[0] == "navigate") for s in root):
+        return (Symbol.make(ACTION, "navigate", next(iter(visits))),)
+    avoided = {str(s.args[0]) for s in root if s.cls == "avoid"}
+    negated_moves = {str(s.args[1]) for s in root if s.kind == NEGATED and s.args[0] == "navigate"}
+    if avoided and avoided == negated_moves and all(s.cls == "avoid" or s.kind == NEGATED for s in root):
+        return tuple(s for s in root if s.cls == "avoid")
+    return root
 
 
 def classify_root(root: Sequence[Symbol], world: World | None = None) -> tuple[Kind, str | None]:

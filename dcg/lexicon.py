@@ -163,8 +163,8 @@ for _tag, _ws in {
     "CC": "and or but plus nor &",
     "MD": "can could would will shall should may might must 'll can't couldn't won't wouldn't "
           "shouldn't cannot",
-    "WRB": "where how when why whereabouts where's how's",
-    "WP": "what who whom what's who's",
+    "WRB": "where how when why whereabouts where's how's where'd how'd where've",
+    "WP": "what who whom what's who's what've what'd whatcha",
     "WDT": "which whichever",
     "UH": "please pls plz thanks thank ok okay hey hi hello yes no yeah yep nope um uh er erm "
           "hmm oops roger copy wilco affirmative negative cheers sorry bye goodbye alright thx ty "
@@ -204,7 +204,28 @@ COMMAND_VERBS = _words(
     "order cook feed water spin rotate flip tumble launch deploy jettison land tell show help "
     "find locate bring patrol circle alternate tour keep")
 
-_NUMBERS = _words("zero one two three four five six seven eight nine ten eleven twelve")
+#: Parts of speech whose words never name an object on their own, even inside a name
+#: ("node *3*", "*i* hab", "*the* cupola").
+NOT_NAME_PARTS = frozenset({"CD", "PRP", "PRP$", "DT", "IN", "TO", "CC"})
+
+_NUMBER_LIST = "zero one two three four five six seven eight nine ten eleven twelve".split()
+_NUMBERS = frozenset(_NUMBER_LIST)
+_ORDINAL_LIST = "first second third fourth fifth sixth seventh eighth ninth tenth".split()
+
+
+def numbered_names(object_id: str, object_type: str) -> tuple[str, ...]:
+    """How people name an object whose id numbers it among its type, as world files write
+    them (``drill_2`` of type ``drill``): "drill 2", "drill two", "drill number 2",
+    "drill #2", "the second drill", "2nd drill". Empty for any other id."""
+    base, sep, number = object_id.rpartition("_")
+    if not sep or base != object_type or not number.isdigit() or not 1 <= int(number) <= len(_ORDINAL_LIST):
+        return ()
+    n = int(number)
+    t = object_type.replace("_", " ")
+    word, ordinal = _NUMBER_LIST[n], _ORDINAL_LIST[n - 1]
+    short = f"{n}{ {1: 'st', 2: 'nd', 3: 'rd'}.get(n, 'th') }"
+    return (f"{t} {n}", f"{t} {word}", f"{t} number {n}", f"{t} number {word}", f"{t} #{n}",
+            f"{ordinal} {t}", f"{short} {t}")
 
 
 @lru_cache(maxsize=65536)

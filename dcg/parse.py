@@ -626,14 +626,11 @@ class UtteranceParser:
         path = Path(directory)
         if path.is_dir():
             path = path / "parser.json"
-        from .readers import InputFileError, load_json_file
+        from .readers import load_model_json
 
-        if not path.exists():
-            raise ModelError(f"{path}: no parser model here (expected parser.json)")
-        try:
-            data = load_json_file(path, what="parser model")
-        except InputFileError as e:
-            raise ModelError(f"{path}: cannot read the parser model: {e.detail}") from None
+        data = load_model_json(path, what="parser model",
+                               missing=f"{path}: no parser model here (expected parser.json)",
+                               damaged="cannot read the parser model", fix="retrain the model (dcg train)")
         try:
             return cls.from_json(data)
         except (KeyError, TypeError, ValueError, AttributeError, IndexError) as e:

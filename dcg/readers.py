@@ -32,6 +32,7 @@ import gc
 import json
 import math
 import os
+import re
 import stat
 import zipfile
 import zlib
@@ -43,7 +44,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .errors import DCGError
+from .errors import DCGError, ModelError
 
 #: Default size limit of one input file (bytes); ``DCG_MAX_INPUT_BYTES`` overrides it.
 DEFAULT_MAX_INPUT_BYTES = 64 * 2**20
@@ -55,6 +56,16 @@ MAX_YAML_NODES = 2_000_000
 
 #: The YAML loader: libyaml's when PyYAML has it.
 BaseYAMLLoader: type = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class YAMLLoader(BaseYAMLLoader):  # type: ignore[misc]
+    """The safe loader, reading ``1e-4`` as the number YAML 1.2 says it is (PyYAML follows YAML 1.1,
+    which wants ``1.0e-4``, and would hand ``tol: 1e-4`` on as the string "1e-4")."""
+
+
+YAMLLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"))
 _MERGE_TAG = "tag:yaml.org,2002:merge"
 
 
@@ -233,7 +244,7 @@ def _collector_paused() -> Iterator[None]:
 def load_yaml(text: str, source: str = "<string>", *, error: type[Exception] = InputFileError,
               what: str = "YAML") -> Any:
     """Parse one YAML document safely (see the module docstring); ``None`` for an empty one."""
-    loader = BaseYAMLLoader(text)
+    loader = YAMLLoader(text)
     try:
         with _collector_paused():
             return _load_yaml(loader, source, error, what)
@@ -332,6 +343,19 @@ def load_json_file(path: str | os.PathLike[str], *, what: str = "JSON", error: t
     """:func:`read_text` then :func:`load_json`, errors naming ``path``."""
     return load_json(read_text(path, what=what, error=error, limit=limit), str(path), error=error,
                      what=f"{what} file")
+
+
+def load_model_json(path: str | os.PathLike[str], *, what: str, missing: str, damaged: str, fix: str) -> Any:
+    """The JSON document of a saved model (a grounder's ``model.json``, a parser's ``parser.json``),
+    every failure a :class:`~dcg.errors.ModelError`: the message ``missing`` when there is no such
+    file, else "PATH: DAMAGED: DETAIL; FIX" (``fix`` says what to do)."""
+    p = Path(path)
+    if not p.is_file():
+        raise ModelError(missing)
+    try:
+        return load_json_file(p, what=what)
+    except InputFileError as e:
+        raise ModelError(f"{p}: {damaged}: {e.detail}; {fix}") from None
 
 
 # --- numpy archives ---------------------------------------------------------------------

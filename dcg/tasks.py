@@ -39,12 +39,13 @@ smallest capsule id (a cycle has no first element).
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from enum import Enum
 
 from .errors import DCGError
 from .symbols import ACTION, TASK, TASK_PART, Symbol
+from .text import list_phrase
 from .world import World
 
 __all__ = ["Order", "EventKind", "Event", "Reaction", "Task", "TaskError", "task_of", "task_from_symbols",
@@ -123,20 +124,29 @@ class Task:
                 clauses.append(f"on {'visit_next' if r.prompt else 'visit'} {r.event.capsules[0]} {r.goal}")
         return " ; ".join(clauses)
 
-    def describe(self) -> str:
-        """The task in words (for replies and reasons)."""
+    def describe(self, name: Callable[[str], str] = str) -> str:
+        """The task in the robot's words, each capsule as ``name`` calls it: by its id by default
+        (``Grounding.to_json``: "visit harmony, then columbus; never enter us_lab"), by its display
+        name in replies (:func:`pipeline.control.task_plans.describe`: "... never enter the US Lab")."""
         parts: list[str] = []
         if self.visits:
-            sep = " then " if self.order == Order.SEQUENCE else " and "
-            parts.append(("patrol " if self.patrol else "visit ") + sep.join(self.visits))
-        parts += [f"never enter {a}" for a in self.avoid]
-        parts += [f"stay out of {a} until {b} is visited" for a, b in self.avoid_until]
-        parts += [f"once {a} is visited, never enter {b}" for a, b in self.avoid_after]
+            names = [name(c) for c in self.visits]
+            joined = ", then ".join(names) if self.order == Order.SEQUENCE else list_phrase(names)
+            parts.append(("patrol " if self.patrol else "visit ") + joined)
+        if self.avoid:
+            parts.append("never enter " + list_phrase([name(a) for a in self.avoid], "or"))
+        parts += [f"stay out of {name(a)} until I have been in {name(b)}" for a, b in self.avoid_until]
+        parts += [f"once I have been in {name(a)}, never enter {name(b)}" for a, b in self.avoid_after]
         for r in self.reactions:
-            when = {EventKind.CREW_CALL: "whenever the crew calls",
-                    EventKind.HATCH_CLOSED: "if the hatch between " + " and ".join(r.event.capsules) + " is closed",
-                    EventKind.VISITED: "whenever " + "".join(r.event.capsules[:1]) + " is visited"}[r.event.kind]
-            parts.append(f"{when}, go {'straight ' if r.prompt else ''}to {r.goal}")
+            if r.event.kind == EventKind.CREW_CALL:
+                parts.append(f"come to {name(r.goal)} whenever the crew calls")
+            elif r.event.kind == EventKind.HATCH_CLOSED:
+                a, b = r.event.capsules
+                parts.append(f"wait in {name(r.goal)} if the hatch between {name(a)} and {name(b)} is closed")
+            elif r.prompt:
+                parts.append(f"go straight from {name(r.event.capsules[0])} to {name(r.goal)}")
+            else:
+                parts.append(f"go to {name(r.goal)} after every visit to {name(r.event.capsules[0])}")
         return "; ".join(parts)
 
 

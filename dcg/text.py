@@ -1,8 +1,10 @@
-"""Tokenisation shared by the corpus, the parser and the features."""
+"""Text shared by the corpus, the parser, the features and the replies: tokenisation, and a
+list of words joined as a phrase ("a, b and c")."""
 
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 
 _PUNCT = re.compile(r"[.,!?;:\"()\[\]/]|(?<=\w)-+(?=\w)|(?<!\w)-+|-+(?!\w)")
 #: A letter next to a digit: "node3" is "node 3", as people also write it.
@@ -32,3 +34,11 @@ def within_one_edit(a: str, b: str, min_length: int = 5) -> bool:
     if len(a) > len(b):
         a, b = b, a
     return any(b[:i] + b[i + 1:] == a for i in range(len(b)))
+
+
+def list_phrase(items: Sequence[str], conjunction: str = "and") -> str:
+    """``a, b and c``."""
+    items = list(items)
+    if len(items) <= 1:
+        return "".join(items)
+    return ", ".join(items[:-1]) + f" {conjunction} " + items[-1]

@@ -201,25 +201,26 @@ def iff(f: Formula, g: Formula) -> Formula:
     return Binary(Op.IFF, f, g)
 
 
-def conj(*fs: Formula) -> Formula:
-    """``f1 & f2 & ...`` (right-nested, as the dataset writes it); ``t`` for none."""
-    fs = tuple(f for f in fs if f != TRUE)
+def _nested(op: Op, unit: Const, fs: tuple[Formula, ...]) -> Formula:
+    """``f1 op (f2 op ...)``, right-nested as the dataset writes it, with ``unit`` (the operator's
+    identity) left out; ``unit`` itself for none."""
+    fs = tuple(f for f in fs if f != unit)
     if not fs:
-        return TRUE
+        return unit
     out = fs[-1]
     for f in reversed(fs[:-1]):
-        out = Binary(Op.AND, f, out)
+        out = Binary(op, f, out)
     return out
+
+
+def conj(*fs: Formula) -> Formula:
+    """``f1 & f2 & ...``; ``t`` for none."""
+    return _nested(Op.AND, TRUE, fs)
 
 
 def disj(*fs: Formula) -> Formula:
-    fs = tuple(f for f in fs if f != FALSE)
-    if not fs:
-        return FALSE
-    out = fs[-1]
-    for f in reversed(fs[:-1]):
-        out = Binary(Op.OR, f, out)
-    return out
+    """``f1 | f2 | ...``; ``f`` for none."""
+    return _nested(Op.OR, FALSE, fs)
 
 
 def _valid_prop(tok: str) -> bool:

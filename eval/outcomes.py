@@ -14,6 +14,11 @@ of kind *k* (:class:`dcg.kinds.Kind`):
   else *not acted on*; among those, *answered right* if ``R == {m}`` (or, for
   *m* = nothing, the kind is ``unknown``).
 
+A negated navigation and a task that only avoids are one meaning in two
+notations ("don't go to columbus" is ``not_navigate columbus`` to one writer
+and ``avoid columbus`` to another): the robot stays out of those capsules and
+goes nowhere, so either reading of either is right (:func:`_stay_out`).
+
 Rates carry 95% Wilson intervals (:func:`eval.metrics.wilson`).
 """
 
@@ -61,8 +66,30 @@ def _predicted_task(predicted: Sequence[Symbol]) -> Task | None:
         return None
 
 
+def _stay_out(meaning: Symbol | Task | None) -> frozenset[str] | None:
+    """The capsules a "stay out of" meaning names: a ``negated(navigate,X)`` symbol, or a task whose
+    only clauses are plain avoidances; None for any other meaning."""
+    if isinstance(meaning, Symbol):
+        return frozenset({str(meaning.args[1])}) if meaning.kind == "negated" and meaning.args[0] == "navigate" \
+            else None
+    if isinstance(meaning, Task) and meaning.avoid and not (meaning.visits or meaning.avoid_until
+                                                             or meaning.avoid_after or meaning.patrol
+                                                             or meaning.reactions):
+        return frozenset(meaning.avoid)
+    return None
+
+
+def _stay_out_read(predicted: Sequence[Symbol]) -> frozenset[str] | None:
+    """:func:`_stay_out` of a predicted root (one symbol, or a task's clauses)."""
+    return _stay_out(predicted[0] if len(predicted) == 1 and predicted[0].kind == "negated"
+                     else _predicted_task(predicted))
+
+
 def outcome_of(meaning: Symbol | Task | None, in_scope: bool, predicted: Sequence[Symbol], kind: Kind) -> Outcome:
     acted = kind.acts
+    stay_out = _stay_out(meaning)
+    if stay_out is not None and kind in (Kind.TASK, Kind.NEGATED) and _stay_out_read(predicted) == stay_out:
+        return Outcome.RIGHT if in_scope else Outcome.ANSWERED_RIGHT
     if in_scope:
         if isinstance(meaning, Task):
             right = acted and kind == Kind.TASK and _predicted_task(predicted) == meaning

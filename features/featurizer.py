@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import uuid
 from collections import OrderedDict
-from collections.abc import Mapping, Sequence
+from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -53,7 +53,7 @@ from .templates import (
     resolve_groups,
     stem,
 )
-from .vocab import MAX_ATOMS, AtomVocab, FeatureIndex, pack
+from .vocab import ATOM_BITS, MAX_ATOMS, AtomVocab, FeatureIndex, pack
 
 #: A child context: for each child phrase, the rows (symbol indices) of its grounding set.
 ChildContext = Sequence[Sequence[int]]
@@ -62,6 +62,7 @@ _EMPTY = np.zeros(0, dtype=np.int64)
 _WORLD_KINDS = ("name", "name_sub", "name_part", "type")
 _LANGUAGE_MEMO_SIZE = 8192   # phrase surfaces whose language atom ids are kept
 _CONTEXT_CACHE_SIZE = 4096   # child-symbol sets per space whose entries are kept
+_MERGE_MIN_ENTRIES = 4096    # child entries from which a context's are merged from sorted parts, not sorted
 _MAX_POSITIONS = 64   # argument positions per symbol told apart by the coverage atoms
 
 
@@ -100,10 +101,61 @@ def sorted_unique(a: np.ndarray) -> np.ndarray:
     return b[keep]
 
 
+def _merge_unique(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The sorted union of two sorted unique arrays, in O(len(a) + len(b) log len(a)) (no sort)."""
+    if a.size < b.size:
+        a, b = b, a
+    if b.size == 0:
+        return a
+    pos = np.searchsorted(a, b)
+    new = a[np.minimum(pos, a.size - 1)] != b
+    b, pos = b[new], pos[new]
+    out = np.empty(a.size + b.size, dtype=np.int64)
+    at_b = pos + np.arange(b.size)
+    from_a = np.ones(out.size, dtype=bool)
+    from_a[at_b] = False
+    out[at_b] = b
+    out[from_a] = a
+    return out
+
+
+def union_sorted(arrays: Sequence[np.ndarray]) -> np.ndarray:
+    """The sorted union of sorted unique int64 arrays: the largest is merged with the sorted
+    union of the others (a context's entries are mostly one child symbol's, cached sorted)."""
+    arrays = sorted((a for a in arrays if a.size), key=len)
+    if not arrays:
+        return _EMPTY
+    if len(arrays) == 1:
+        return arrays[0]
+    rest = sorted_unique(np.concatenate(arrays[:-1])) if len(arrays) > 2 else arrays[0]
+    return _merge_unique(arrays[-1], rest)
+
+
+def _entry_codes(rows: np.ndarray, atoms: np.ndarray) -> np.ndarray:
+    """Sorted unique codes row * MAX_ATOMS + atom of the (row, atom) entries with a known atom."""
+    keep = atoms >= 0
+    return sorted_unique(rows[keep] * MAX_ATOMS + atoms[keep])
+
+
+def _lru_get(cache: OrderedDict[Any, Any], key: Hashable) -> Any:
+    """The cached value (now the most recent), or None."""
+    hit = cache.get(key)
+    if hit is not None:
+        cache.move_to_end(key)
+    return hit
+
+
+def _lru_put(cache: OrderedDict[Any, Any], key: Hashable, value: Any) -> None:
+    """Cache ``value``, dropping the least recent entries beyond :data:`_CONTEXT_CACHE_SIZE`."""
+    cache[key] = value
+    while len(cache) > _CONTEXT_CACHE_SIZE:
+        cache.popitem(last=False)
+
+
 def _unique_entries(rows: np.ndarray, atoms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     keep = atoms >= 0
     code = sorted_unique(rows[keep] * MAX_ATOMS + atoms[keep])
-    return code // MAX_ATOMS, code % MAX_ATOMS
+    return code >> ATOM_BITS, code & (MAX_ATOMS - 1)     # codes are >= 0
 
 
 def _match_names(seq: Sequence[str], index: Mapping[str, list[tuple[tuple[str, ...], int]]]) -> set[int]:
@@ -123,7 +175,10 @@ def _name_stem(s: str, t: SpaceTables, word: str) -> str:
         return s
     hit = t.fuzzy.get(s)
     if hit is None:
+        # a typo, or a name clipped to its first letters ("tranq" for tranquility)
         close = [w for w in t.fuzzy_words if within_one_edit(s, w)]
+        if not close:
+            close = [w for w in t.clip_words if len(w) > len(s) and w.startswith(s)]
         hit = t.fuzzy[s] = close[0] if len(close) == 1 else s
     return hit
 
@@ -152,6 +207,106 @@ def _merge_sorted_runs(rows_a: np.ndarray, vals_a: np.ndarray, rows_b: np.ndarra
     rows[pos_a], rows[pos_b] = rows_a, rows_b
     vals[pos_a], vals[pos_b] = vals_a, vals_b
     return rows, vals
+
+
+@dataclass(frozen=True)
+class RowSignatures:
+    """The rows of a space grouped by their exact atom sequence (a CSR of atoms per row):
+    rows with the same sequence get the same sums of per-atom weights, summed in that order."""
+
+    local: np.ndarray        # (n_rows,) each row's signature
+    entry_sig: np.ndarray    # the signature of each entry of the signatures' atom sequences
+    uniq: np.ndarray         # the distinct atoms of those sequences
+    uniq_local: np.ndarray   # each entry's position in ``uniq``
+    n: int                   # the number of signatures
+
+
+@dataclass(frozen=True)
+class SpaceSignatures:
+    sym: RowSignatures       # by symbol atoms (the T_LS features)
+    ctx: RowSignatures       # by context atoms (the T_WS and T_CS features)
+
+
+@dataclass(frozen=True)
+class ContextPlan:
+    """A child context's entries as :meth:`Featurizer.linear_logits` scores them: an entry's score
+    depends only on its atom and its row's context signature."""
+
+    rows: np.ndarray            # each entry's row (ascending, as :meth:`Featurizer._context_entries`)
+    atoms: np.ndarray           # the distinct atoms of the entries
+    local: np.ndarray           # each entry's position in ``atoms``
+    sig: np.ndarray             # each entry's row's context signature
+
+
+def context_plan(rows: np.ndarray, atoms: np.ndarray, n_atoms: int, ctx_sig_of_row: np.ndarray) -> ContextPlan:
+    """The plan of a context's unique (row, atom) entries (atom ids below ``n_atoms``)."""
+    if rows.size == 0:
+        return ContextPlan(_EMPTY, _EMPTY, _EMPTY, _EMPTY)
+    if atoms.size * 16 >= n_atoms:
+        # many entries: the distinct atoms and each entry's position among them by counting
+        present = np.bincount(atoms, minlength=n_atoms) > 0
+        distinct = np.flatnonzero(present)
+        position = (np.cumsum(present) - 1)[atoms]
+    else:
+        distinct = sorted_unique(atoms)
+        position = np.searchsorted(distinct, atoms)
+    return ContextPlan(rows, distinct, position, ctx_sig_of_row[rows])
+
+
+def _row_signatures(indptr: np.ndarray, atoms: np.ndarray, first: np.ndarray, local: np.ndarray) -> RowSignatures:
+    """RowSignatures from each signature's first row and each row's signature."""
+    start = indptr[first]
+    counts = indptr[first + 1] - start
+    total = int(counts.sum())
+    entry_sig = np.repeat(np.arange(first.size, dtype=np.int64), counts)
+    offset = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts)
+    flat = atoms[np.repeat(start, counts) + offset]
+    uniq, uniq_local = np.unique(flat, return_inverse=True)
+    return RowSignatures(local.astype(np.int64).ravel(), entry_sig, uniq.astype(np.int64),
+                         uniq_local.astype(np.int64).ravel(), int(first.size))
+
+
+def _distinct_rows(indptr: np.ndarray, atoms: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(first row of each distinct atom sequence among ``rows``, each of ``rows``' sequence)."""
+    counts = indptr[rows + 1] - indptr[rows]
+    width = int(counts.max()) if counts.size else 0
+    if rows.size == 0 or width == 0:       # no rows, or all without atoms (one signature)
+        return rows[:1], np.zeros(rows.size, dtype=np.int64)
+    padded = np.full((rows.size, width), -1, dtype=np.int64)     # atoms are >= 0: -1 pads
+    sel = np.repeat(np.arange(rows.size), counts)
+    offset = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
+    padded[sel, offset] = atoms[indptr[rows][sel] + offset]
+    _, first, inverse = np.unique(padded, axis=0, return_index=True, return_inverse=True)
+    return rows[first], inverse.ravel()
+
+
+def space_signatures(t: SpaceTables) -> SpaceSignatures:
+    """Signatures of the space's rows by symbol atoms (``t.sym_sig``, interned by exact
+    sequence) and by context atoms. A row's context atoms are the ones of its symbol atoms
+    that are not object types, so rows of one symbol signature nearly always share them:
+    that is checked entry by entry, and only the signatures' first rows are compared
+    (else every row is)."""
+    n = t.n
+    if t.sym_sig is None:
+        raise ModelError("the space's tables have no symbol signatures (build them with Featurizer.tables)")
+    _, sym_first, sym_local = np.unique(t.sym_sig, return_index=True, return_inverse=True)
+    sym_local = sym_local.ravel()
+    sym = _row_signatures(t.sym_indptr, t.sym_atoms, sym_first, sym_local)
+    ip, ca = t.ctx_indptr, t.ctx_atoms
+    rep = sym_first[sym_local]                       # each row's symbol-signature representative
+    counts = np.diff(ip)
+    same = bool(np.array_equal(counts, counts[rep]))
+    if same and ca.size:
+        row_of = np.repeat(np.arange(n), counts)
+        offset = np.arange(ca.size) - ip[row_of]
+        same = bool(np.array_equal(ca, ca[ip[rep[row_of]] + offset]))
+    if same:
+        first_rep, rep_local = _distinct_rows(ip, ca, sym_first)
+        ctx = _row_signatures(ip, ca, first_rep, rep_local[sym_local])
+    else:
+        first, local = _distinct_rows(ip, ca, np.arange(n, dtype=np.int64))
+        ctx = _row_signatures(ip, ca, first, local)
+    return SpaceSignatures(sym, ctx)
 
 
 class _Interner:
@@ -299,26 +454,30 @@ class Featurizer:
         # words that spell one object's whole name do not also name others in part
         # ("mini research module 1" is not "mini research module 2")
         parts = set() if named else {o for s in own for o in t.part_index.get(s, ())}
-        typed = {o for s in own for o in t.type_index.get(s, ())}
+        typed = {o for s in own for o in t.type_index.get(s, ())} | _match_names(own, t.type_phrase_index)
+        if named:   # nor by their type ("drill two" is not drill_1)
+            typed &= named
         rows: list[np.ndarray] = []
         atoms: list[np.ndarray] = []
-        for kind, objs in zip(_WORLD_KINDS, (named, subtree, parts, typed)):
-            for o in sorted(objs):
-                r, a = self._object_entries(t, kind, o)
-                rows.append(r)
-                atoms.append(a)
-        type_rows = [r for s in own for r in t.type_value_rows.get(s, ())]
+        objects = [(kind, o) for kind, objs in zip(_WORLD_KINDS, (named, subtree, parts, typed)) for o in sorted(objs)]
+        for kind, o in objects:
+            r, a = self._object_entries(t, kind, o)
+            rows.append(r)
+            atoms.append(a)
+        type_rows = [self._rows_array(t, "typeval", t.type_value_rows, s) for s in own if s in t.type_value_rows]
         if type_rows:
-            rows.append(np.array(type_rows, dtype=np.int64))
-            atoms.append(np.full(len(type_rows), t.atom(self.vocab, "typeval"), dtype=np.int64))
+            rows.append(np.concatenate(type_rows) if len(type_rows) > 1 else type_rows[0])
+            atoms.append(np.full(rows[-1].size, t.atom(self.vocab, "typeval"), dtype=np.int64))
         if self.groups["value_words"]:
             # valword: one of the phrase's own words is (the stem of) one of the candidate's
             # literal values ("the back" -> spatial_relation(back), "near" -> region(near,o2)):
             # what is learned for "left" transfers to values whose word was never seen.
-            value_rows = [r for s in dict.fromkeys(own) for r in t.word_value_rows.get(s, ())]
+            value_rows = [self._rows_array(t, "valword", t.word_value_rows, s)
+                          for s in dict.fromkeys(own)
+                          if s in t.word_value_rows]
             if value_rows:
-                rows.append(np.array(value_rows, dtype=np.int64))
-                atoms.append(np.full(len(value_rows), t.atom(self.vocab, "valword"), dtype=np.int64))
+                rows.append(np.concatenate(value_rows) if len(value_rows) > 1 else value_rows[0])
+                atoms.append(np.full(rows[-1].size, t.atom(self.vocab, "valword"), dtype=np.int64))
         if t.selection is not None:
             r, a = world_selection_entries(t, self.vocab, self.groups, [w.text.lower() for w in phrase.words], own)
             if r.size:
@@ -333,7 +492,31 @@ class Featurizer:
                 # value rows of several words come unordered (or repeated); callers merge runs by row
                 return _unique_entries(r, a)
             return r, a
-        return _unique_entries(np.concatenate(rows), np.concatenate(atoms))
+        if sum(r.size for r in rows) < _MERGE_MIN_ENTRIES:
+            return _unique_entries(np.concatenate(rows), np.concatenate(atoms))
+        # many entries (a type word in a large space): the objects' entries are cached as sorted
+        # codes and merged, the same entries in the same order as sorting them all
+        codes = [self._object_codes(t, kind, o) for kind, o in objects]
+        codes += [_entry_codes(r, a) for r, a in zip(rows[len(objects):], atoms[len(objects):])]
+        merged = union_sorted(codes)
+        return merged >> ATOM_BITS, merged & (MAX_ATOMS - 1)
+
+    @staticmethod
+    def _rows_array(t: SpaceTables, tag: str, table: Mapping[str, list[int]], word: str) -> np.ndarray:
+        """``table[word]`` (a list of rows of ``t``) as an array, cached under ``(tag, word)``."""
+        key = (tag, word)
+        cached = t.child_cache.get(key)
+        if cached is None:
+            cached = t.child_cache[key] = np.array(table[word], dtype=np.int64)
+        return cached
+
+    def _object_codes(self, t: SpaceTables, kind: str, obj: int) -> np.ndarray:
+        """:func:`_entry_codes` of :meth:`_object_entries`, cached."""
+        key = ("world_codes", kind, obj)
+        cached = t.child_cache.get(key)
+        if cached is None:
+            cached = t.child_cache[key] = _entry_codes(*self._object_entries(t, kind, obj))
+        return cached
 
     def _object_entries(self, t: SpaceTables, kind: str, obj: int) -> tuple[np.ndarray, np.ndarray]:
         """(rows, atoms ``<kind>:<role>``) of the rows that hold object ``obj``, cached."""
@@ -417,7 +600,8 @@ class Featurizer:
                     hit = cand_rows[table[cand_obj, y]]
                     out_rows.append(hit)
                     out_atoms.append(np.full(hit.size, t.atom(vocab, f"geo:{name}"), dtype=np.int64))
-        result = (np.concatenate(out_rows), np.concatenate(out_atoms), np.array(coverage, dtype=np.int64),
+        result = (np.concatenate(out_rows), np.concatenate(out_atoms),
+                  sorted_unique(np.array(coverage, dtype=np.int64)),
                   sorted_unique(np.array(vcoverage, dtype=np.int64)))
         if vocab.frozen or not (result[1] < 0).any():
             t.child_cache[g] = result
@@ -462,34 +646,41 @@ class Featurizer:
             return _EMPTY, _EMPTY
         key = tuple(tuple(child) for child in context)
         cache = t.child_cache.setdefault(("contexts",), OrderedDict())
-        hit = cache.get(key)
+        hit = _lru_get(cache, key)
         if hit is not None:
-            cache.move_to_end(key)
             return hit
         parts = [self._child_entries(t, g) for g in symbols]
-        rows = [p[0] for p in parts]
-        atoms = [p[1] for p in parts]
-        cov_rows, cov_atoms = self._coverage_entries(t, parts)
-        rows.append(cov_rows)
-        atoms.append(cov_atoms)
+        extra = [self._coverage_entries(t, parts)]
         if self.groups["value_cover"]:
-            cov_rows, cov_atoms = _cover_atoms(t, self.vocab, [p[3] for p in parts], t.n_values, "vcover")
-            rows.append(cov_rows)
-            atoms.append(cov_atoms)
+            extra.append(_cover_atoms(t, self.vocab, [p[3] for p in parts], t.n_values, "vcover"))
         if self.groups["children"]:
-            amb_rows, amb_atoms = self._ambiguity_entries(t, context)
-            rows.append(amb_rows)
-            atoms.append(amb_atoms)
+            extra.append(self._ambiguity_entries(t, context))
         if t.selection is not None:
-            sel_rows, sel_atoms = context_selection_entries(t, self.vocab, self.groups, context)
-            rows.append(sel_rows)
-            atoms.append(sel_atoms)
-        result = _unique_entries(np.concatenate(rows), np.concatenate(atoms))
+            extra.append(context_selection_entries(t, self.vocab, self.groups, context))
+        if sum(p[0].size for p in parts) < _MERGE_MIN_ENTRIES:
+            result = _unique_entries(np.concatenate([p[0] for p in parts] + [r for r, _ in extra]),
+                                     np.concatenate([p[1] for p in parts] + [a for _, a in extra]))
+        else:
+            # entry codes row * MAX_ATOMS + atom, each part sorted and unique (a child symbol's
+            # cached), merged: the same entries, in the same order, as sorting them all
+            codes = [self._child_codes(t, g, p) for g, p in zip(symbols, parts)]
+            codes += [_entry_codes(r, a) for r, a in extra]
+            merged = union_sorted(codes)
+            result = (merged >> ATOM_BITS, merged & (MAX_ATOMS - 1))    # codes are >= 0
         if self.vocab.frozen:      # while fitting, atoms are still being numbered
-            cache[key] = result
-            while len(cache) > _CONTEXT_CACHE_SIZE:
-                cache.popitem(last=False)
+            _lru_put(cache, key, result)
         return result
+
+    def _child_codes(self, t: SpaceTables, g: int,
+                     entries: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
+        """:func:`_entry_codes` of a child symbol's entries, cached with them."""
+        key = ("child_codes", g)
+        hit = t.child_cache.get(key)
+        if hit is None:
+            hit = _entry_codes(entries[0], entries[1])
+            if t.child_cache.get(g) is entries:     # cached entries: their codes are final too
+                t.child_cache[key] = hit
+        return hit
 
     def _ambiguity_entries(self, t: SpaceTables, context: ChildContext) -> tuple[np.ndarray, np.ndarray]:
         """amb -- the candidate takes an object that one child grounds *together with
@@ -654,16 +845,23 @@ class Featurizer:
         building the feature matrix: the same numbers as ``phrase_matrix(...) @ coef + b``.
 
         A linear score is a sum over features, and every feature is an atom conjunction, so
-        the score splits into per-atom row vectors that depend only on the space and the
-        weights: ``ls[l][r]`` sums the weights of (language atom l) x (row r's symbol atoms),
-        ``ws[a][r]`` of (world-name atom a) x (row r's context atoms), ``cs[l, a][r]`` of
-        (context language atom l) x (row r's context atoms) x (child atom a). They are
-        computed on first use and cached with the space, so a phrase costs a few dict
-        lookups and array sums. Child entries are the union over the context's symbols
-        (binary features), as in :meth:`phrase_rows`.
+        the score splits into per-atom vectors that depend only on the space and the weights:
+        ``ls[l]`` sums the weights of (language atom l) x (a row's symbol atoms), ``ws[a]`` of
+        (world-name atom a) x (a row's context atoms), ``cs[l, a]`` of (context language atom
+        l) x (a row's context atoms) x (child atom a). Rows with the same atoms get the same
+        sums, so the vectors are kept per *signature* (a distinct atom sequence: a few hundred
+        in a space of 35,000 h2sl symbols), computed on first use and cached with the space;
+        a row's value is its signature's, summed in the same order as per row, so the numbers
+        are the same to the last bit. A child context's entries are the union over its
+        symbols (binary features), as in training (:meth:`phrase_parts`; :meth:`phrase_rows`
+        leaves out the ``amb`` entries, a known difference), and what scoring them needs that
+        does not depend on the phrase (each entry's atom and its row's signature) is kept per
+        context (:meth:`_context_plan`): a phrase then costs a few dict lookups, one gather
+        per entry and one ``bincount`` for all its contexts.
         """
         index = self._require_index()
         t = self.tables(space)
+        sig = self._signatures(t)
         cache = self._linear_cache(t, coef)
         n = len(space)
         n_ctx = len(contexts)
@@ -673,32 +871,33 @@ class Featurizer:
         for l in full.tolist():
             v = ls.get(l)
             if v is None:
-                # look up each distinct atom of the space once, then spread to the entries
-                cols = index.lookup_or_end(pack(T_LS, l, t.uniq_atoms))[t.sym_local]
-                v = ls[l] = np.bincount(t.sym_row, weights=cache["w"][cols], minlength=n)
+                # look up each distinct atom of the signatures once, then spread to the entries
+                cols = index.lookup_or_end(pack(T_LS, l, sig.sym.uniq))[sig.sym.uniq_local]
+                v = ls[l] = np.bincount(sig.sym.entry_sig, weights=cache["w"][cols], minlength=sig.sym.n)
             vectors.append(v)
-        base = np.add.reduce(vectors) if vectors else np.zeros(n)
+        base = (np.add.reduce(vectors) if vectors else np.zeros(sig.sym.n))[sig.sym.local]
         base += intercept
         w_rows, w_atoms = self._world_entries(phrase, t)
         if w_rows.size:
-            table, local = self._atom_rows(t, cache, "ws", w_atoms, None)
-            base += np.bincount(w_rows, weights=table[local, w_rows], minlength=n)
-        entry_rows: list[np.ndarray] = []
-        entry_atoms: list[np.ndarray] = []
-        for k, context in enumerate(contexts):
-            r, a = self._context_entries(t, context)
-            if r.size:
-                entry_rows.append(r + k * n if k else r)
-                entry_atoms.append(a)
-        if not entry_rows:
+            distinct = sorted_unique(w_atoms)
+            table = self._atom_table(t, sig, cache, "ws", distinct, ())
+            base += np.bincount(w_rows, weights=table[np.searchsorted(distinct, w_atoms), sig.ctx.local[w_rows]],
+                                minlength=n)
+        plans = [(k, plan) for k, context in enumerate(contexts)
+                 if (plan := self._context_plan(t, sig, context)).rows.size]
+        if not plans:
             return np.broadcast_to(base, (n_ctx, n)).copy()
-        rows_k = np.concatenate(entry_rows) if len(entry_rows) > 1 else entry_rows[0]
-        atoms = np.concatenate(entry_atoms) if len(entry_atoms) > 1 else entry_atoms[0]
-        table, local = self._atom_rows(t, cache, "cs", atoms, ctx.tolist())
-        scores = table[local, rows_k % n if n_ctx > 1 else rows_k]
-        out: np.ndarray = np.bincount(rows_k, weights=scores, minlength=n_ctx * n).reshape(n_ctx, n)
-        out += base
-        return out
+        union = sorted_unique(np.concatenate([plan.atoms for _, plan in plans]))
+        table = self._atom_table(t, sig, cache, "cs", union, ctx.tolist())
+        # all contexts' entries at once: row k * n + r of context k, the cell of its atom in the
+        # union and its row's signature
+        rows_k = np.concatenate([plan.rows + k * n if k else plan.rows for k, plan in plans])
+        cells = np.concatenate([np.searchsorted(union, plan.atoms)[plan.local] for _, plan in plans])
+        cells *= sig.ctx.n
+        cells += np.concatenate([plan.sig for _, plan in plans])
+        scores = np.bincount(rows_k, weights=table.ravel()[cells], minlength=n_ctx * n).reshape(n_ctx, n)
+        scores += base
+        return scores
 
     def _linear_cache(self, t: SpaceTables, coef: np.ndarray) -> dict:
         """Per-space score vectors of one weight vector (see :meth:`linear_logits`)."""
@@ -709,55 +908,52 @@ class Featurizer:
             t.child_cache[key] = cache
         return cache
 
-    def _atom_rows(self, t: SpaceTables, cache: dict, kind: str, atoms: np.ndarray,
-                   ctx: list[int] | None) -> tuple[np.ndarray, np.ndarray]:
-        """(stacked row vectors, one per distinct atom in ``atoms``, of world-name (``ws``) or
-        child (``cs``, summed over the context language atoms ``ctx``) features; each
-        entry's position in the stack)."""
+    def _atom_table(self, t: SpaceTables, sig: SpaceSignatures, cache: dict, kind: str,
+                    distinct: np.ndarray, ctx: Sequence[int]) -> np.ndarray:
+        """(len(distinct), context signatures): the world-name (``ws``) or child (``cs``, summed
+        over the context language atoms ``ctx``) score vector of each atom in ``distinct``."""
         index = self._require_index()
-        distinct = sorted_unique(atoms)
-        local = np.searchsorted(distinct, atoms)
         store = cache[kind]
-        n = t.n
-        ctx_row = self._ctx_row(t)
-        uniq, local_ctx = self._ctx_uniq(t)
+        n_sig = sig.ctx.n
         stack = []
         for a in distinct.tolist():
             if kind == "ws":
                 v = store.get(a)
                 if v is None:
-                    cols = index.lookup_or_end(pack(T_WS, a, uniq))[local_ctx]
-                    v = store[a] = np.bincount(ctx_row, weights=cache["w"][cols], minlength=n)
+                    cols = index.lookup_or_end(pack(T_WS, a, sig.ctx.uniq))[sig.ctx.uniq_local]
+                    v = store[a] = np.bincount(sig.ctx.entry_sig, weights=cache["w"][cols], minlength=n_sig)
                 stack.append(v)
                 continue
             parts = []
-            for l in ctx or ():
+            for l in ctx:
                 v = store.get((l, a))
                 if v is None:
-                    cols = index.lookup_or_end(pack(T_CS, l, uniq, a))[local_ctx]
-                    v = store[(l, a)] = np.bincount(ctx_row, weights=cache["w"][cols], minlength=n)
+                    cols = index.lookup_or_end(pack(T_CS, l, sig.ctx.uniq, a))[sig.ctx.uniq_local]
+                    v = store[(l, a)] = np.bincount(sig.ctx.entry_sig, weights=cache["w"][cols], minlength=n_sig)
                 parts.append(v)
-            stack.append(np.add.reduce(parts) if parts else np.zeros(n))
-        return np.stack(stack), local
+            stack.append(np.add.reduce(parts) if parts else np.zeros(n_sig))
+        return np.stack(stack) if stack else np.zeros((0, n_sig))
 
-    @staticmethod
-    def _ctx_uniq(t: SpaceTables) -> tuple[np.ndarray, np.ndarray]:
-        """The distinct context atoms of the space and each entry's position among them."""
-        hit = t.child_cache.get(("ctx_uniq",))
+    def _signatures(self, t: SpaceTables) -> SpaceSignatures:
+        """The space's rows grouped by symbol atoms and by context atoms (cached)."""
+        hit = t.child_cache.get(("signatures",))
         if hit is None:
-            uniq, local = np.unique(t.ctx_atoms, return_inverse=True)
-            hit = (uniq.astype(np.int64), local.astype(np.int64).ravel())
-            t.child_cache[("ctx_uniq",)] = hit
+            hit = t.child_cache[("signatures",)] = space_signatures(t)
         return hit
 
-    @staticmethod
-    def _ctx_row(t: SpaceTables) -> np.ndarray:
-        """The row of each entry of ``t.ctx_atoms``."""
-        rows = t.child_cache.get(("ctx_row",))
-        if rows is None:
-            rows = np.repeat(np.arange(t.n, dtype=np.int64), np.diff(t.ctx_indptr))
-            t.child_cache[("ctx_row",)] = rows
-        return rows
+    def _context_plan(self, t: SpaceTables, sig: SpaceSignatures, context: ChildContext) -> ContextPlan:
+        """What scoring one child context's entries needs of the context alone (cached with
+        the context's entries, and bounded like them)."""
+        key = tuple(tuple(child) for child in context)
+        cache = t.child_cache.setdefault(("context_plans",), OrderedDict())
+        hit = _lru_get(cache, key)
+        if hit is not None:
+            return hit
+        rows, atoms = self._context_entries(t, context)
+        plan = context_plan(rows, atoms, len(self.vocab), sig.ctx.local)
+        if self.vocab.frozen:      # while fitting, atoms are still being numbered
+            _lru_put(cache, key, plan)
+        return plan
 
     def _require_index(self) -> FeatureIndex:
         if self.index is None:
@@ -772,7 +968,9 @@ def _cover_atoms(t: SpaceTables, vocab: AtomVocab, code_lists: Sequence[np.ndarr
     code_lists = [c for c in code_lists if c.size]
     if not code_lists:
         return _EMPTY, _EMPTY
-    codes = sorted_unique(np.concatenate(code_lists))
+    # each list is sorted and unique: merged when large, else sorted together (fewer calls)
+    big = sum(c.size for c in code_lists) >= _MERGE_MIN_ENTRIES
+    codes = union_sorted(code_lists) if big else sorted_unique(np.concatenate(code_lists))
     covered = codes // _MAX_POSITIONS          # sorted, since codes are
     starts = np.flatnonzero(np.concatenate(([True], covered[1:] != covered[:-1])))
     covered_rows = covered[starts]

@@ -134,6 +134,40 @@ def _rank_in(scores: np.ndarray, members: np.ndarray) -> np.ndarray:
     return out
 
 
+def ranks_in_sets(scores: np.ndarray, members: np.ndarray, chunk_cells: int = 1 << 22) -> np.ndarray:
+    """:func:`_rank_in` of every row of ``members`` (n_sets, n) at once: (n_sets, len(DIRECTIONS), n).
+
+    A member's rank is one more than the number of members before it in the stable order of
+    descending scores (a larger score, or an equal one at a lower index), which is counted
+    for all sets with array comparisons instead of one argsort per set. The scores compared
+    are computed as in :func:`_rank_in`, so the ranks are the same. ``chunk_cells`` bounds
+    the comparison tensor's size (sets x directions x n x n) of one step."""
+    n_sets, n = members.shape
+    n_dir = len(DIRECTIONS)
+    out = np.zeros((n_sets, n_dir, n), dtype=np.int64)
+    if n_sets == 0 or n == 0:
+        return out
+    c, li = DIRECTIONS.index("center"), DIRECTIONS.index("left")
+    left = scores[li]
+    lower = np.arange(n)[None, :] < np.arange(n)[:, None]      # [i, j]: j is before i in index order
+    step = max(1, chunk_cells // (n_dir * n * n))
+    for a in range(0, n_sets, step):
+        m = members[a:a + step]
+        neg = np.broadcast_to(-scores, (m.shape[0], n_dir, n)).copy()
+        # center: closeness to the middle of the set's own left-right extent
+        placed = m.any(axis=1)
+        lo = np.where(m, left[None, :], np.inf).min(axis=1, initial=np.inf)
+        hi = np.where(m, left[None, :], -np.inf).max(axis=1, initial=-np.inf)
+        mid = (np.where(placed, hi, 0.0) + np.where(placed, lo, 0.0)) / 2      # an empty set: no ranks
+        neg[:, c] = np.abs(left[None, :] - mid[:, None])   # -(-|..|), exactly
+        # before[k, d, i, j]: member j comes before i along d
+        before = (neg[:, :, None, :] < neg[:, :, :, None]) | (
+            (neg[:, :, None, :] == neg[:, :, :, None]) & lower[None, None])
+        before &= m[:, None, None, :]
+        out[a:a + step] = np.where(m[:, None, :], before.sum(axis=3) + 1, 0)
+    return out
+
+
 def object_ranks(world: World) -> ObjectRanks:
     scores, known = _scores(world)
     types = np.array([o.type for o in world.objects])
@@ -174,47 +208,95 @@ def set_tables(space: SymbolSpace, values: list[str]) -> SetTables:
     for k, v in enumerate(values):
         members[k, [index[i] for i in split_set(v)]] = True
     size = members.sum(axis=1)
-    type_count = {t: int((types == t).sum()) for t in set(types.tolist())}
-    member_type, shape = [], []
     pos, known = world.positions()
     scores, _ = _scores(world)
     ranks = object_ranks(world)
-    rank = np.zeros((len(values), len(DIRECTIONS), n_obj), dtype=np.int64)
-    top = np.zeros((len(DIRECTIONS), len(values)), dtype=bool)
-    whole = np.zeros(len(values), dtype=bool)
-    for k in range(len(values)):
-        m = members[k]
-        ts = set(types[m].tolist())
-        t = ts.pop() if len(ts) == 1 else "mixed"
-        member_type.append(t)
-        whole[k] = t != "mixed" and int(size[k]) == type_count[t]
-        p = pos[m & known]
-        extent = p.max(axis=0) - p.min(axis=0) if len(p) else np.zeros(3)
-        shape.append("point" if not extent[:2].any() else "row" if extent[1] >= extent[0] else "column")
-        rank[k] = _rank_in(scores, m & known)
-        # the set is the first |S| of its type along d ("the two closest chairs")
-        top[:, k] = (ranks.rank[:, m] >= 1).all(axis=1) & (ranks.rank[:, m] <= size[k]).all(axis=1)
+    # the members' type: the one type all members have, else "mixed"
+    type_names, type_of = np.unique(types, return_inverse=True)
+    type_of = type_of.ravel()
+    per_type = members.astype(np.int64) @ np.eye(len(type_names), dtype=np.int64)[type_of]
+    single = (per_type > 0).sum(axis=1) == 1
+    first_type = per_type.argmax(axis=1) if len(type_names) else np.zeros(len(values), dtype=np.int64)
+    member_type = [str(type_names[i]) if one else "mixed" for i, one in zip(first_type.tolist(), single.tolist())]
+    type_count = np.bincount(type_of, minlength=len(type_names))
+    whole = single & (np.array(member_type) != "mixed") & (
+        size == (type_count[first_type] if len(type_names) else 0))
+    # shape: spread along left-right (row) or front-back (column) of the members with a position
+    placed = members & known[None, :]
+    has_place = placed.any(axis=1)
+    hi = np.where(placed[:, :, None], pos[None, :, :], -np.inf).max(axis=1)
+    lo = np.where(placed[:, :, None], pos[None, :, :], np.inf).min(axis=1)
+    extent = np.where(has_place[:, None], hi - lo, 0.0) if len(values) else np.zeros((0, 3))
+    shape = np.where(~extent[:, :2].any(axis=1), "point",
+                     np.where(extent[:, 1] >= extent[:, 0], "row", "column")).tolist()
+    rank = ranks_in_sets(scores, placed)
+    # the set is the first |S| of its type along d ("the two closest chairs")
+    in_top = (ranks.rank[:, None, :] >= 1) & (ranks.rank[:, None, :] <= size[None, :, None])
+    top = ~(members[None, :, :] & ~in_top).any(axis=2)
     return SetTables(tuple(values), members, size, tuple(member_type), whole, tuple(shape), rank, top,
                      {v: k for k, v in enumerate(values)})
+
+
+@dataclass(frozen=True)
+class SetDescription:
+    """What the symbol atoms say of an object-set value instead of its ids."""
+
+    member_type: str    # the members' type ("mixed" if several)
+    size: int
+    whole: bool         # the set holds every object of its type
+    shape: str          # "row" (spread along left-right), "column" (front-back), "point"
+
+
+class SetDescriber:
+    """Descriptions of a world's object-set values, each computed once: a space holds the same
+    set in thousands of symbols (region_container(container(...), ...)), and the positions,
+    type counts and id -> object lookups are the same for all of them."""
+
+    def __init__(self, world: World):
+        self.world = world
+        self._pos, self._known = world.positions()
+        self._row = {o.id: i for i, o in enumerate(world.objects)}
+        self._type_count: dict[str, int] = {}
+        for o in world.objects:
+            self._type_count[o.type] = self._type_count.get(o.type, 0) + 1
+        self._memo: dict[str, SetDescription | None] = {}
+
+    def describe(self, value: str) -> SetDescription | None:
+        """The description of ``value`` if it is a comma-joined set of this world's ids, else None."""
+        try:
+            return self._memo[value]
+        except KeyError:
+            pass
+        ids = split_set(value)
+        out = None
+        if ids and all(i in self._row for i in ids):
+            objects = self.world.objects
+            rows = [self._row[i] for i in ids]
+            types = {objects[r].type for r in rows}
+            t = types.pop() if len(types) == 1 else "mixed"
+            p = self._pos[rows][self._known[rows]]
+            extent = p.max(axis=0) - p.min(axis=0) if len(p) else np.zeros(3)
+            shape = "point" if not extent[:2].any() else "row" if extent[1] >= extent[0] else "column"
+            out = SetDescription(t, len(ids), len(ids) == self._type_count.get(t, 0), shape)
+        self._memo[value] = out
+        return out
+
+
+def set_description_atoms(cls: str, path: str, d: SetDescription) -> list[tuple[str, bool]]:
+    """The symbol atoms of a described set value, each with whether it is a context atom."""
+    base = f"{cls}|{path}.set"
+    return [(f"{base}.type={d.member_type}", False), (f"{base}.size={min(d.size, 9)}", False),
+            (f"{base}.whole={'yes' if d.whole else 'no'}", True), (f"{base}.shape={d.shape}", True)]
 
 
 def set_atoms(cls: str, path: str, value: str, world: World) -> list[tuple[str, bool]]:
     """Symbol atoms of an object-set value (replacing its world-specific literal), each with
     whether it is a context atom: the members' type and the set's size (words name them:
     "cones", "four"), whether it holds every object of the type, and its shape."""
-    ids = split_set(value)
-    types = {world[i].type for i in ids}
-    t = types.pop() if len(types) == 1 else "mixed"
-    n_type = sum(1 for o in world.objects if o.type == t)
-    base = f"{cls}|{path}.set"
-    pos, known = world.positions()
-    rows = [world.objects.index(world[i]) for i in ids]
-    p = pos[rows][known[rows]]
-    extent = p.max(axis=0) - p.min(axis=0) if len(p) else np.zeros(3)
-    shape = "point" if not extent[:2].any() else "row" if extent[1] >= extent[0] else "column"
-    return [(f"{base}.type={t}", False), (f"{base}.size={min(len(ids), 9)}", False),
-            (f"{base}.whole={'yes' if len(ids) == n_type else 'no'}", True),
-            (f"{base}.shape={shape}", True)]
+    d = SetDescriber(world).describe(value)
+    if d is None:
+        raise DCGError(f"{value!r} is not a comma-joined set of world {world.name!r}'s object ids")
+    return set_description_atoms(cls, path, d)
 
 
 def colour_of(world: World) -> dict[str, str]:

@@ -10,6 +10,11 @@ run, sweep) also take Hydra-style positional overrides, ``dcg train
 configs/default.yaml model.C=0.5``, applied after the ``--set`` ones; anything
 else left over is refused with the subcommand's own usage line.
 
+The long-running subcommands (``PROGRESS_COMMANDS``: train, evaluate, run,
+scenario, sweep and every corpus action) print a progress line on stderr for
+each stage that takes over a second (:mod:`pipeline.harness.progress`); each
+of them takes ``--quiet``, which turns the lines off, as ``--json`` does.
+
 Any other exception is a bug or an input not yet checked where it is read:
 :func:`report_unexpected` prints one line (what failed, where, what to do),
 writes the full traceback to a log file (``$DCG_LOG_DIR``, else
@@ -27,7 +32,7 @@ import sys
 
 from dcg import __version__
 from dcg.errors import DCGError
-from pipeline.commands import install_signal_handlers
+from pipeline.commands import PROGRESS_COMMANDS, add_quiet, install_signal_handlers, progress_reporting
 
 #: Subcommand modules, in the order ``dcg --help`` lists them.
 COMMAND_MODULES = (
@@ -52,6 +57,9 @@ def build_parser() -> argparse.ArgumentParser:
         module.register(sub)
     for command in sub.choices.values():
         _add_positional_overrides(command)
+    for name in PROGRESS_COMMANDS:
+        if name in sub.choices:
+            add_quiet(sub.choices[name])
     return parser
 
 
@@ -138,7 +146,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args.func(args) or 0)
+        if args.command not in PROGRESS_COMMANDS:
+            return int(args.func(args) or 0)
+        with progress_reporting(subcommand_parser(parser, args).prog, args):
+            return int(args.func(args) or 0)
     except DCGError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -35,9 +35,9 @@ from dcg.corpus import SPACE_BUILDERS
 from dcg.coverage import uncovered
 from dcg.errors import DCGError, ModelError
 from dcg.inference import Context, beam_search
-from dcg.kinds import Kind, classify_root
+from dcg.kinds import Kind, canonical_root, classify_root
 from dcg.model import FactorModel, load_model, save_model
-from dcg.readers import InputFileError, load_json_file, load_npz
+from dcg.readers import load_model_json, load_npz
 from dcg.space import SymbolSpace
 from dcg.symbols import Symbol
 from dcg.tasks import Task, task_of
@@ -245,7 +245,7 @@ class Grounder:
         phrases = tuple(
             PhraseGrounding(p.label, tuple(p.tokens()), sets[i], sol.probabilities)
             for i, (p, sol) in enumerate(zip(result.phrases, result.solutions)))
-        root = sets[len(phrases) - 1]
+        root = canonical_root(sets[len(phrases) - 1])
         kind, reason = classify_root(root, world)
         confidence = min(result.solutions[-1].probabilities, default=1.0)
         suggestion: tuple[Symbol, ...] = ()
@@ -327,12 +327,8 @@ class Grounder:
         """Load a model directory; a missing, damaged or incompatible one raises :class:`ModelError`."""
         d = Path(model_dir)
         path = d / MODEL_FILE
-        if not path.is_file():
-            raise ModelError(f"{d}: no model here ({MODEL_FILE} not found); train one with `dcg train`")
-        try:
-            doc = load_json_file(path, what="model")
-        except InputFileError as e:
-            raise ModelError(f"{path}: damaged model file: {e.detail}; retrain it (dcg train)") from None
+        doc = load_model_json(path, what="model", missing=f"{d}: no model here ({MODEL_FILE} not found); train one "
+                              "with `dcg train`", damaged="damaged model file", fix="retrain it (dcg train)")
         if not isinstance(doc, dict) or doc.get("format") != FORMAT:
             fmt = doc.get("format") if isinstance(doc, dict) else None
             raise ModelError(f"{path}: not a DCG grounder model (format {fmt!r})")

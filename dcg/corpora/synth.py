@@ -39,12 +39,24 @@ from dcg.errors import DCGError
 from dcg.fragment import MODALS, NAV_VERBS, PICK_VERBS, AnnotationError, annotate
 from dcg.layout import grow_docked
 from dcg.space import CONTAINER_TYPES
-from dcg.spatial import DIRECTIONAL_MAX_DISTANCE, DIRECTIONAL_MIN, DIRECTIONS, DOMINANCE, NEAR_DISTANCE, relation_holds
+from dcg.spatial import (
+    CONNECTED,
+    DIRECTIONAL_MAX_DISTANCE,
+    DIRECTIONAL_MIN,
+    DIRECTIONS,
+    DOMINANCE,
+    INSIDE,
+    NEAR,
+    NEAR_DISTANCE,
+    SPATIAL_RELATIONS,
+    relation_holds,
+)
 from dcg.text import tokenize
 from dcg.world import World, world_from_dict
 
 __all__ = [
-    "AnnotationError", "annotate", "relation_holds", "generate", "write", "main_synth",
+    "AnnotationError", "annotate", "relation_holds", "descriptions", "unique_landmarks", "generate", "write",
+    "main_synth",
     "NAV_VERBS", "PICK_VERBS", "NEAR_DISTANCE", "DIRECTIONAL_MIN", "DOMINANCE",
     "DIRECTIONAL_MAX_DISTANCE",
 ]
@@ -206,6 +218,9 @@ _REL_WORDS = {"left": ["to the left of", "on the left of"], "right": ["to the ri
               "front": ["in front of"], "back": ["behind"], "above": ["above"],
               "below": ["below", "under", "beneath", "underneath"],
               "near": ["near", "next to", "beside", "close to"], "inside": ["in", "inside", "within"]}
+#: The relations an object is described by (every spatial relation but the capsules' ``connected``).
+DESCRIBING_RELATIONS = tuple(r for r in SPATIAL_RELATIONS if r != CONNECTED)
+assert set(_REL_WORDS) == set(DESCRIBING_RELATIONS)
 _REL_PREFIX = ["", "", "", "that is ", "which is ", "located "]
 _CONN = ["{a} is connected to {b}", "{a} connects to {b}", "{a} is attached to {b}",
          "{a} and {b} are connected", "{a} is joined to {b}", "there is a hatch between {a} and {b}",
@@ -228,25 +243,35 @@ def _type_words(t: str) -> str:
     return t.replace("_", " ")
 
 
-def _descriptions(world: World, oid: str) -> list[tuple[str, str]]:
-    same = [o.id for o in world.objects if o.type == world[oid].type]
+def unique_landmarks(world: World) -> list[str]:
+    """What a description may name as its landmark: the objects (not the robot) that are the only
+    one of their type, then the capsules."""
     by_type: dict[str, list[str]] = {}
     for o in world.objects:
         if not o.is_capsule and o.id != world.robot:
             by_type.setdefault(o.type, []).append(o.id)
-    landmarks = [ids[0] for ids in by_type.values() if len(ids) == 1] + list(world.capsule_ids)
+    return [ids[0] for ids in by_type.values() if len(ids) == 1] + list(world.capsule_ids)
+
+
+def descriptions(world: World, oid: str) -> list[tuple[str, str]]:
+    """The ``(relation, landmark)`` pairs that pick out ``oid`` among the objects of its type (the
+    relation holds for it and for no other), in landmark order, relations in the space's order.
+    Capsules are landmarks of ``inside`` only, containers of every relation. The generator here and
+    the hand-checked corpus's template script (``data/corpus/authoring/build_train_dev.py``)
+    describe objects with them."""
+    same = [o.id for o in world.objects if o.type == world[oid].type]
     out = []
-    for lid in landmarks:
+    for lid in unique_landmarks(world):
         if lid == oid:
             continue
         lm = world[lid]
-        for rel in _REL_WORDS:
-            if rel == "inside":
+        for rel in DESCRIBING_RELATIONS:
+            if rel == INSIDE:
                 if not (lm.is_capsule or lm.type in CONTAINER_TYPES):
                     continue
             elif lm.is_capsule:
                 continue
-            if rel == "near" and relation_holds(world, "inside", oid, lid):
+            if rel == NEAR and relation_holds(world, INSIDE, oid, lid):
                 continue   # "the pen near the bag" for a pen in the bag: true but odd
             if [o for o in same if relation_holds(world, rel, o, lid)] == [oid]:
                 out.append((rel, lid))
@@ -258,7 +283,7 @@ def _say_object(world: World, oid: str, rng: random.Random, force_mod: bool = Fa
     unique = sum(1 for o in world.objects if o.type == world[oid].type) == 1
     if unique and (not force_mod and rng.random() < 0.5):
         return head
-    desc = _descriptions(world, oid)
+    desc = descriptions(world, oid)
     if not desc:
         return head if unique else None
     rels = sorted({r for r, _ in desc})

@@ -36,8 +36,10 @@ ACTION_MODULES = ("corpus_synth", "corpus_annotate", "corpus_h2sl")
 def report_validation(path) -> int:
     """Validate a corpus, print every problem (file:line) to stderr; 0 if valid, else 1."""
     from dcg.corpus import validate_corpus
+    from pipeline.harness.progress import stage
 
-    corpus, problems = validate_corpus(path)
+    with stage(f"validating {path}"):
+        corpus, problems = validate_corpus(path)
     for p in problems:
         print(p, file=sys.stderr)
     if problems:
@@ -63,9 +65,11 @@ def stats_table(corpus) -> dict:
 
 def run_stats(args: argparse.Namespace) -> int:
     from dcg.corpus import load_corpus
+    from pipeline.harness.progress import stage
 
-    corpus = load_corpus(args.path)
-    table = stats_table(corpus)
+    with stage(f"reading and counting {args.path}"):
+        corpus = load_corpus(args.path)
+        table = stats_table(corpus)
     if args.json:
         print(json.dumps(table, indent=2))
         return 0

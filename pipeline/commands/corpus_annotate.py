@@ -156,11 +156,14 @@ def make_drafts(utterances: Iterable[str], world_ref: str, annotator: _Annotator
 
 def run_annotate(args: argparse.Namespace) -> int:
     from dcg.world import atomic_write_text
+    from pipeline.harness.progress import each, stage
 
     utterances = _utterances(args)
-    annotator = _Annotator(args.model, args.corpus, args.parse_only)
+    with stage(f"loading the parser{' and grounder' if args.model and not args.parse_only else ''}"):
+        annotator = _Annotator(args.model, args.corpus, args.parse_only)
     search = [Path(args.corpus) / "worlds", Path(args.corpus)] if args.corpus else []
-    drafts = make_drafts(utterances, args.world, annotator, args.id_prefix, search)
+    drafts = make_drafts(each("annotating", utterances, unit="utterances"), args.world, annotator,
+                         args.id_prefix, search)
     text = "".join(json.dumps(d, ensure_ascii=False) + "\n" for d in drafts)
     if args.output:
         atomic_write_text(args.output, text)
@@ -247,6 +250,9 @@ def add_drafts(draft: str | Path, corpus_dir: str | Path, split: str) -> int:
 
 
 def run_add(args: argparse.Namespace) -> int:
-    n = add_drafts(args.draft, args.corpus, args.split)
+    from pipeline.harness.progress import stage
+
+    with stage(f"checking {args.draft} against {args.corpus}"):
+        n = add_drafts(args.draft, args.corpus, args.split)
     print(f"{Path(args.corpus) / (args.split + '.jsonl')}: added {n} example(s)")
     return 0

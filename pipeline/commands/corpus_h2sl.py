@@ -31,8 +31,10 @@ def register_actions(csub: argparse._SubParsersAction) -> None:
 def run_import(args: argparse.Namespace) -> int:
     from dcg.corpora.h2sl import import_h2sl
     from pipeline.commands.corpus import report_validation
+    from pipeline.harness.progress import stage
 
-    report = import_h2sl(args.src, args.out, split=args.split, force=args.force)
+    with stage(f"importing the h2sl examples of {args.src}"):
+        report = import_h2sl(args.src, args.out, split=args.split, force=args.force)
     print(report.summary())
     if args.no_validate:
         return 0
@@ -41,7 +43,9 @@ def run_import(args: argparse.Namespace) -> int:
 
 def run_export(args: argparse.Namespace) -> int:
     from dcg.corpora.h2sl import export_h2sl
+    from pipeline.harness.progress import stage
 
-    n = export_h2sl(args.corpus, args.out)
+    with stage(f"writing {args.corpus} as h2sl files"):
+        n = export_h2sl(args.corpus, args.out)
     print(f"{args.out}: wrote {n} h2sl example file(s)")
     return 0

@@ -23,8 +23,10 @@ def register_actions(csub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from dcg.corpora.synth import main_synth
     from dcg.errors import DCGError
+    from pipeline.harness.progress import stage
 
     if args.n < 1:
         raise DCGError(f"--n must be at least 1, got {args.n}")
-    main_synth(args.n, args.seed, args.output)   # prints what it wrote
+    with stage(f"generating {args.n} synthetic examples"):
+        main_synth(args.n, args.seed, args.output)   # prints what it wrote
     return 0

@@ -6,6 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
+from pipeline.commands import add_overrides
 from pipeline.harness.evaluation import evaluate_examples, evaluate_meanings, overlap_report
 
 
@@ -22,8 +23,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="corpus split (default: the config's corpus.eval_split), or a meaning set in "
                         "<corpus>/free/ (free, free_dev): raw text with intended meanings, scored as "
                         "right / not understood / acted on wrongly")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a config key (repeatable)")
+    add_overrides(p, "override a config key (repeatable)")
     p.add_argument("--parse", action="store_true", help="parse the utterances with the model's parser "
                                                         "instead of using the annotated tree structure")
     p.add_argument("--beam", type=int, default=None, help="beam width (default: the model's)")
@@ -52,10 +52,12 @@ def run(args: argparse.Namespace) -> int:
     from dcg.errors import DCGError
     from eval.metrics import flat_metrics, summarize
     from pipeline.commands.ground import load_grounder
+    from pipeline.harness.progress import each, stage
     from train.config import TRAIN_SCHEMA, check_train_config, load_train_config, resolve_path
     from train.fit import select_examples
 
-    grounder = load_grounder(args.model, args.beam)
+    with stage(f"loading the model {args.model}"):
+        grounder = load_grounder(args.model, args.beam)
     if args.config is not None or not grounder.config:
         cfg = load_train_config(args.config, args.overrides)
     else:
@@ -72,16 +74,20 @@ def run(args: argparse.Namespace) -> int:
     meaning_set = meaning_set_path(resolve_path(cfg["corpus"]["path"]), split)
     if meaning_set.is_file():
         return run_meaning_set(args, grounder, cfg, meaning_set)
-    corpus = load_corpus(resolve_path(cfg["corpus"]["path"]))
-    examples = select_examples(corpus, [split], cfg["corpus"], cfg["seed"])
+    with stage(f"reading the corpus {cfg['corpus']['path']}"):
+        corpus = load_corpus(resolve_path(cfg["corpus"]["path"]))
+        examples = select_examples(corpus, [split], cfg["corpus"], cfg["seed"])
     if not examples:
         raise DCGError(f"split {split!r} has no examples after the tag filters")
     if args.parse and grounder.parser is None:
         raise DCGError("--parse: this model has no parser")
-    for ex in examples:
+    for ex in each("building the worlds' symbol spaces", examples, unit="examples"):
         grounder.use_space(ex.world, corpus.space(ex.world))
-    records, groundings = evaluate_examples(grounder, examples, args.parse)
-    summary = summarize(records, seed=cfg["seed"])
+    records, groundings = evaluate_examples(
+        grounder, each(f"grounding the {split} split{' (parsed)' if args.parse else ''}", examples,
+                       unit="examples"), args.parse)
+    with stage("computing the confidence intervals"):
+        summary = summarize(records, seed=cfg["seed"])
     summary.update({"split": split, "model": str(args.model), "parsed": bool(args.parse),
                     "beam_width": grounder.beam_width})
     if not args.no_mlflow:
@@ -93,7 +99,8 @@ def run(args: argparse.Namespace) -> int:
                           corpus=resolve_path(cfg["corpus"]["path"]),
                           description=f"dcg evaluate: the model {args.model} on the {split} split "
                                       f"({'parsed from raw text' if args.parse else 'annotated trees'}): "
-                                      f"root and complete-tree accuracy, per-class scores, latency."):
+                                      f"root and complete-tree accuracy, per-class scores, latency."), \
+                stage("logging the results and figures to mlflow"):
             import mlflow
 
             mlflow.log_params({"model": str(args.model), "split": split, "parsed": args.parse,
@@ -137,18 +144,21 @@ def run_meaning_set(args, grounder, cfg, path) -> int:
     from dcg.meanings import load_meaning_set
     from eval.metrics import quantile_interval
     from eval.outcomes import by_group, rates
+    from pipeline.harness.progress import each, stage
     from train.config import resolve_path
     from train.fit import select_examples
 
     examples = load_meaning_set(path)
-    records = evaluate_meanings(grounder, examples)
+    records = evaluate_meanings(grounder, each(f"grounding the meaning set {path.stem}", examples,
+                                               unit="utterances"))
     summary = rates(records)
     lat = [r.latency_ms for r in records]
     summary["latency"] = {"p50_ms": quantile_interval(lat, 0.5).as_dict(), "max_ms": max(lat)}
     summary["by_voice"] = by_group(records)
-    corpus = load_corpus(resolve_path(cfg["corpus"]["path"]))
-    train = select_examples(corpus, cfg["corpus"]["train_splits"], cfg["corpus"], cfg["seed"])
-    summary["overlap"] = overlap_report(examples, records, train)
+    with stage("comparing with the training examples"):
+        corpus = load_corpus(resolve_path(cfg["corpus"]["path"]))
+        train = select_examples(corpus, cfg["corpus"]["train_splits"], cfg["corpus"], cfg["seed"])
+        summary["overlap"] = overlap_report(examples, records, train)
     summary.update({"split": path.stem, "meaning_set": str(path), "model": str(args.model), "parsed": True})
     if not args.no_mlflow:
         from pipeline.harness import tracking
@@ -158,7 +168,8 @@ def run_meaning_set(args, grounder, cfg, path) -> int:
                           config=args.config or _model_config(args.model), overrides=args.overrides,
                           corpus=resolve_path(cfg["corpus"]["path"]),
                           description=f"dcg evaluate: the model {args.model} on the blind meaning set "
-                                      f"{path.stem} (raw text): right / not understood / acted on wrongly."):
+                                      f"{path.stem} (raw text): right / not understood / acted on wrongly."), \
+                stage("logging the results and figures to mlflow"):
             import mlflow
 
             mlflow.log_params({"model": str(args.model), "split": path.stem, "parsed": True})

@@ -23,10 +23,26 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+#: What each kind of utterance (dcg.kinds.Kind) means for the robot, for the text output's first line.
+KIND_WORDS = {
+    "action": "a command: the robot acts on it",
+    "task": "a multi-step task: the robot acts on it",
+    "declarative": "a fact: the robot updates its world model",
+    "question": "a question: answered in words, nothing is done",
+    "negated": "a negated command: nothing is done",
+    "social": "thanks or small talk: nothing is done",
+    "stop": "stop: the robot holds position",
+    "unsupported": "a request the robot cannot do",
+    "concept": "no command, fact or question: nothing is done",
+    "unknown": "not understood: nothing is done",
+}
+
+
 def _print_text(g) -> None:
-    head = f"{g.utterance!r}: {g.kind}"
-    print(f"{head}  ({g.latency_ms:.3f} ms, log p {g.score:.3f})")
-    print("  root: " + (" ".join(s.text for s in g.root) or "{}"))
+    kind = str(g.kind)
+    head = f"{g.utterance!r}: {kind}" + (f" ({KIND_WORDS[kind]})" if kind in KIND_WORDS else "")
+    print(f"{head}  [{g.latency_ms:.3f} ms, log-probability {g.score:.3f}]")
+    print("  root: " + (" ".join(s.text for s in g.root) or "{} (nothing)"))
     if g.reason:
         print(f"  reason: {g.reason}")
     for p in g.phrases:

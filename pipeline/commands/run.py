@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from pipeline.commands import add_overrides
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("run", help="the main job: train, evaluate, run the paper's scenarios",
@@ -12,7 +14,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "with a child per stage; ends with the summary tables (also the parent run's "
                                    "summary.md and tables/*.csv).")
     p.add_argument("config", nargs="?", default="configs/pipeline.yaml", help="pipeline config YAML")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    add_overrides(p)
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(func=run)
 

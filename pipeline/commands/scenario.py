@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from pipeline.commands import add_overrides
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("scenario", help="run end-to-end scenarios: words -> grounding -> GR(1) -> flight",
@@ -12,8 +14,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "paper's three demonstrations) or a generated suite "
                                    "(configs/scenarios/suite.yaml), logged to mlflow.")
     p.add_argument("config", help="scenario YAML file")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a config key, e.g. --set simulation.flight_mode=difficult")
+    add_overrides(p, "override a config key, e.g. --set simulation.flight_mode=difficult")
     p.add_argument("--json", action="store_true", help="print JSON (one object per scenario)")
     p.add_argument("--no-mlflow", action="store_true", help="do not log to mlflow")
     p.add_argument("--dialogue", action="store_true", help="also print each scenario's dialogue")
@@ -25,6 +26,7 @@ def run(args: argparse.Namespace) -> int:
 
     from dcg.readers import check_output_dir
     from pipeline.harness import tracking
+    from pipeline.harness.progress import stage
     from pipeline.harness.scenario import format_dialogue, format_table, load_scenario_config, run_scenario_file
 
     cfg = load_scenario_config(args.config, args.overrides)
@@ -36,13 +38,14 @@ def run(args: argparse.Namespace) -> int:
         from pipeline.harness.suite import format_suite_report, run_suite_file
 
         with run_tags:
-            report = run_suite_file(cfg, use_mlflow=not args.no_mlflow, log=log, progress=not args.json)
+            report = run_suite_file(cfg, use_mlflow=not args.no_mlflow, log=log,
+                                    progress=not (args.json or args.quiet))
         if args.json:
             print(json.dumps(report, indent=2))
         else:
             print(format_suite_report(report))
         return 0 if report["false_successes"] == 0 else 1
-    with run_tags:
+    with run_tags, stage(f"running the scenarios of {args.config}"):
         results = run_scenario_file(cfg, use_mlflow=not args.no_mlflow, log=log)
     if args.json:
         for r in results:

@@ -15,6 +15,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from pipeline.commands import add_overrides
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
@@ -32,15 +34,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "default: start a local Ray instance")
     p.add_argument("--resume", action="store_true",
                    help="skip the trials this output_dir already finished (same config and seed)")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a key of the sweep file (seeds=[0,1], evaluation.folds=2, "
-                        "output_dir=DIR: where the report goes); trial.KEY=VALUE overrides every "
-                        "trial's training config instead (trial.corpus.tags=[paper]); seed=N runs "
-                        "the trials with that one seed (repeatable)")
+    add_overrides(p, "override a key of the sweep file (seeds=[0,1], evaluation.folds=2, output_dir=DIR: "
+                     "where the report goes); trial.KEY=VALUE overrides every trial's training config "
+                     "instead (trial.corpus.tags=[paper]); seed=N runs the trials with that one seed "
+                     "(repeatable)")
     p.add_argument("--only", action="append", default=[], metavar="VARIANT",
                    help="run only this variant (repeatable; names as --dry-run lists them)")
     p.add_argument("--dry-run", action="store_true", help="validate and list the trials; run nothing")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (--quiet: none either)")
     p.add_argument("--strict", action="store_true", help="exit 1 when any trial failed")
     p.set_defaults(func=run)
 
@@ -73,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"sweep {spec.name}: {len(trials)} trial(s) on {backend.describe()}; "
           f"{spec.evaluation.describe()}", file=sys.stderr)
     out = run_sweep(spec, DCGTrial(spec.evaluation), backend, resume=args.resume,
-                    progress=not args.no_progress)
+                    progress=not (args.no_progress or args.quiet))
     print((out.out_dir / "summary.md").read_text(encoding="utf-8"))
     print(f"{len(out.finished)} finished, {len(out.failed)} failed"
           + (f", {out.skipped} from an earlier run" if out.skipped else "")

@@ -4,19 +4,20 @@ from __future__ import annotations
 
 import argparse
 
+from pipeline.commands import add_overrides
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("train", help="train the DCG factor model and write a model directory",
                        description="Train the DCG grounding model from a training config "
                                    "(default configs/default.yaml) and write it to output_dir.")
     p.add_argument("config", nargs="?", default=None, help="training config YAML (default: configs/default.yaml)")
-    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a config key, e.g. --set model.C=1.0 (repeatable)")
+    add_overrides(p, "override a config key, e.g. --set model.C=1.0 (repeatable)")
     p.add_argument("--no-mlflow", action="store_true", help="do not log the run to mlflow")
     p.add_argument("--register", metavar="NAME", default=None,
                    help="register the logged model in the mlflow model registry under NAME "
                         "(a new version each time)")
-    p.add_argument("--quiet", action="store_true", help="print only the model directory")
+    p.add_argument("--quiet", action="store_true", help="print only the model directory (and no progress lines)")
     p.set_defaults(func=run)
 
 
@@ -26,23 +27,29 @@ def run(args: argparse.Namespace) -> int:
 
     from dcg.corpus import load_corpus
     from dcg.readers import check_output_dir
+    from pipeline.harness.progress import stage
     from train.config import DEFAULT_CONFIG, load_train_config, resolve_path
     from train.fit import select_examples, train_grounder, training_accuracy
 
     cfg = load_train_config(args.config, args.overrides)
     check_output_dir(cfg["output_dir"], "output_dir (the model directory)")   # before 30 s of training
     say = (lambda s: None) if args.quiet else print
-    corpus = load_corpus(resolve_path(cfg["corpus"]["path"]))
-    examples = select_examples(corpus, cfg["corpus"]["train_splits"], cfg["corpus"], cfg["seed"],
-                               cfg["corpus"]["train_fraction"])
+    with stage(f"reading the corpus {cfg['corpus']['path']}"):
+        corpus = load_corpus(resolve_path(cfg["corpus"]["path"]))
+        examples = select_examples(corpus, cfg["corpus"]["train_splits"], cfg["corpus"], cfg["seed"],
+                                   cfg["corpus"]["train_fraction"])
     out = Path(cfg["output_dir"])
 
     def body() -> dict:
         t0 = time.perf_counter()
-        grounder, report = train_grounder(cfg, corpus, examples, log=say)
-        acc, n_acc = training_accuracy(grounder, examples, cfg["evaluation"]["train_accuracy_limit"], cfg["seed"])
+        with stage(f"training on {len(examples)} examples: featurising, then fitting"):
+            grounder, report = train_grounder(cfg, corpus, examples, log=say)
+        limit = cfg["evaluation"]["train_accuracy_limit"]
+        with stage(f"scoring the training accuracy on {min(limit, len(examples))} examples"):
+            acc, n_acc = training_accuracy(grounder, examples, limit, cfg["seed"])
         grounder.metadata["train_root_accuracy"] = acc
-        grounder.save(out)
+        with stage(f"writing the model to {out}"):
+            grounder.save(out)
         metrics = {"train_time_s": report.train_s, "featurize_time_s": report.featurize_s,
                    "fit_time_s": report.fit_s, "n_examples": report.n_examples, "n_phrases": report.n_phrases,
                    "n_rows": report.n_rows, "n_unique_rows": report.n_unique_rows,

@@ -236,8 +236,10 @@ class Session:
             root = tuple(grounding.root)
             k = kind_of(root, grounding.kind)
             kind, symbols, acts = k.value, tuple(s.text for s in root), k.acts
-            facts = [s for s in root if s.is_declarative]
-            negated_fact = facts and all(s.is_declarative or s.cls == "negated" for s in root) \
+            # a fact the grounder withheld because the words deny it (dcg.coverage) is its suggestion
+            read = root or tuple(grounding.suggestion)
+            facts = [s for s in read if s.is_declarative]
+            negated_fact = facts and all(s.is_declarative or s.cls == "negated" for s in read) \
                 and k in (Kind.DECLARATIVE, Kind.UNKNOWN) and negates_fact(utterance)
             if negated_fact:
                 # "X is not connected to Y" grounds to the positive fact (perhaps with a negation
@@ -403,8 +405,12 @@ class Session:
                     what = object_phrase(self.world, goal.target)
                     turn.reply += (f" Done: I flew {names} in {sim_time:.0f} s and picked up {what}."
                                    if len(turn.path) > 1 else f" Done: I picked up {what}.")
-                else:
+                elif len(turn.path) > 1:
                     turn.reply += f" Done: I flew {names} in {sim_time:.0f} s."
+                elif turn.path:   # the task held where the robot was: nothing flown ("I flew Columbus in 0 s")
+                    turn.reply += f" Done: I was already in {names}, so I did not need to move."
+                else:
+                    turn.reply += " Done."
                 return
             self.log(f"mission failed on {turn.utterance!r}: {result.failure_reason}", level=logging.WARNING)
             learnt = self._learnt(result, goal, final)

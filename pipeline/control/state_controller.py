@@ -53,6 +53,7 @@ and ``total_ms`` (the whole decision, without grounding).
 
 from __future__ import annotations
 
+import re
 import time
 from collections import deque
 from collections.abc import Callable, Iterable, Sequence
@@ -60,7 +61,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from dcg.errors import WorldError
-from dcg.kinds import Kind, classify_root
+from dcg.kinds import Kind, canonical_root, classify_root
 from dcg.space import is_container
 from dcg.symbols import NEGATED as NEGATED_SYMBOL
 from dcg.symbols import QUESTION as QUESTION_SYMBOL
@@ -74,6 +75,7 @@ from . import task_plans
 from .answers import answer as answer_question
 from .answers import place_phrase
 from .monitor import TaskMonitor
+from .readings import in_words
 from .repair import (
     CONFIRM_MOVE,
     OPEN,
@@ -181,8 +183,10 @@ def _roots(grounding: Utterance) -> tuple[tuple[Symbol, ...], Kind | None, str, 
     if isinstance(grounding, Grounding):
         return tuple(grounding.root), grounding.kind, grounding.reason or "", grounding.latency_ms
     if isinstance(grounding, Symbol):
-        return (grounding,), None, "", None
-    return tuple(grounding), None, "", None
+        return canonical_root((grounding,)), None, "", None
+    root = tuple(grounding)
+    # equivalent readings one way, as the grounder writes them (checked for non-symbols in _handle)
+    return (canonical_root(root) if all(isinstance(s, Symbol) for s in root) else root), None, "", None
 
 
 _TALK = (QUESTION_SYMBOL, NEGATED_SYMBOL, SPEECH_ACT)
@@ -268,6 +272,7 @@ class StateController:
         self._deferred: Symbol | None = None       # a command waiting for a confirmation
         self._suspended: Question | None = None    # a repair question set aside by a confirmation
         self._ruled_out: set[Symbol] = set()       # facts the operator said are false
+        self._unsure: tuple[Symbol, ...] = ()      # the reading the grounder was not sure enough to act on
         self._n_specs = 0
 
     def warm_up(self) -> float:
@@ -343,10 +348,7 @@ class StateController:
     def _replan_after_flight(self, goal: Goal, prefix: str, timings: dict[str, float], t0: float) -> Reply:
         """What a flight taught is in the world model: drop whatever was pending and plan ``goal``
         anew from where the robot is (a plan, or the diagnosis and a question)."""
-        self._question = None
-        self._suspended = None
-        self._deferred = None
-        self._session = None
+        self._drop_pending()
         reply = self._plan(goal, prefix, True, timings)
         reply.timings = {**timings, **reply.timings}
         reply.timings["total_ms"] = _ms(time.perf_counter() - t0)
@@ -411,17 +413,12 @@ class StateController:
             variants = {Symbol.make("located", a, b)}
         if holds:
             q = Question(CONFIRM_REMOVE, ask, Symbol.make(fact.cls, a, b))
-            if self._question is not None and self._question.kind not in CONFIRMATIONS:
-                self._suspended = self._question     # asked again after the confirmation
-            self._question = q
+            self._ask_confirmation(q)
             return Reply(QUESTION, q.text, question=q)
         pending = self._question
         if pending is not None and pending.kind not in CONFIRMATIONS and pending.fact in variants:
             return self._answer(False)          # the open repair question, answered no
-        self._ruled_out.update(variants)
-        if self._session is not None:
-            for v in variants:
-                self._session.rule_out(v)
+        self._rule_out(variants)
         return self._keep_question(Reply(ACKNOWLEDGED, f"Understood: {said}. I did not have that on my "
                                                        f"map, so nothing changed, and I will not ask about it."))
 
@@ -440,17 +437,50 @@ class StateController:
             variants = {Symbol.make("located", a, b)}
             text = (f"Understood: {object_phrase(world, a)} is no longer in {place_phrase(world, b)}, so I "
                     f"do not know where it is now.")
-        self._ruled_out.update(variants)
-        if self._session is not None:
-            for v in variants:
-                self._session.rule_out(v)
+        self._rule_out(variants)
         return text
+
+    # --- what is pending ---------------------------------------------------------------------
+    def _drop_pending(self) -> None:
+        """Forget everything pending: the open question, a repair question set aside by a
+        confirmation, the command waiting for that confirmation, the repair session, and an
+        impossible task with its relaxation. A new command or task does this, and so do "stop" and
+        what a flight taught."""
+        self._question = None
+        self._suspended = None
+        self._deferred = None
+        self._session = None
+        self._pending_task = self._relaxed_task = None
+
+    def _close_session(self) -> None:
+        """The repair session's command is planned or refused: the session ends, its question too."""
+        self._session = None
+        self._question = None
+
+    def _ask_confirmation(self, q: Question) -> None:
+        """Ask the confirmation ``q`` now; a repair question it interrupts is set aside, to be asked
+        again once ``q`` is answered (:meth:`_resume_suspended`)."""
+        if self._question is not None and self._question.kind not in CONFIRMATIONS:
+            self._suspended = self._question
+        self._question = q
+
+    def _resume_suspended(self) -> None:
+        """The confirmation is answered or superseded: the question it set aside is open again."""
+        self._question, self._suspended = self._suspended, None
+
+    def _rule_out(self, facts: set[Symbol]) -> None:
+        """Remember ``facts`` as false: no repair question offers them, in the open session either."""
+        self._ruled_out.update(facts)
+        if self._session is not None:
+            for v in facts:
+                self._session.rule_out(v)
 
     # --- the loop -----------------------------------------------------------------------
     def handle(self, grounding: Utterance) -> Reply:
         """Act on a grounded utterance (see the module docstring)."""
         t0 = time.perf_counter()
         root, kind, reason, latency = _roots(grounding)
+        self._unsure = tuple(grounding.suggestion) if isinstance(grounding, Grounding) else ()
         timings: dict[str, float] = {}
         if latency is not None:
             timings["grounding_ms"] = float(latency)
@@ -508,9 +538,7 @@ class StateController:
                 return self._keep_question(Reply(REFUSED, r.text))
             if r.status == "ask":
                 assert r.question is not None   # an "ask" declaration carries its question
-                if self._question is not None and self._question.kind not in CONFIRMATIONS:
-                    self._suspended = self._question     # asked again after the confirmation
-                self._question = r.question
+                self._ask_confirmation(r.question)
                 self._deferred = acts[0] if acts else None
                 prefix = " ".join(texts)
                 if changed:
@@ -527,7 +555,7 @@ class StateController:
         dropped_confirm: Question | None = None
         if self._question is not None and self._question.kind in CONFIRMATIONS:
             dropped_confirm = self._question
-            self._question, self._suspended = self._suspended, None   # superseded by new input
+            self._resume_suspended()   # the confirmation is superseded by new input
             self._deferred = None
         prefix = " ".join(texts)
         if acts:
@@ -589,10 +617,7 @@ class StateController:
             action, target = self._deferred.args
             goal = Goal(str(action), str(target))
         pending = self._session is not None or self._deferred is not None or self._question is not None
-        self._session = None
-        self._question = None
-        self._suspended = None
-        self._deferred = None
+        self._drop_pending()
         if not pending:
             return Reply(ACKNOWLEDGED, text)
         if goal is not None and goal.target in world:
@@ -604,10 +629,22 @@ class StateController:
     def _not_understood(self, root: tuple[Symbol, ...], reason: str) -> Reply:
         """Say what was understood, if anything, and suggest the nearest command form."""
         world = self._world
+        if not root and self._unsure:
+            # a reading held back only for want of confidence is said back; one held back because
+            # the words say more or otherwise ("the drill is *not* in the jem") is not, as it would
+            # put words in the operator's mouth: its objects are what was understood
+            guess = in_words(world, self._unsure) if reason.startswith(_UNSURE_REASON) else None
+            if guess is not None:   # and how to say a single command plainly
+                example = f" (for example: \"{guess}\")" if len(self._unsure) == 1 and \
+                    self._unsure[0].is_action else ""
+                return self._keep_question(Reply(NOT_UNDERSTOOD, f"I think you mean: {guess}, but I am not "
+                                                                 f"sure enough to do it, so I did nothing. "
+                                                                 f"Please say it again in other words{example}."))
+            root = self._unsure      # what it mentions is what was understood
         ids = _mentioned(world, root)
         try_text = _suggestion(world, ids)
         if not root:
-            why = f" ({reason})" if reason else ""
+            why = _plain_reason(reason)
             return self._keep_question(Reply(NOT_UNDERSTOOD, f"Sorry, I did not understand that{why}. "
                                                              f"{try_text}"))
         conflicting = any(s.kind in _TALK for s in root) and (
@@ -714,11 +751,7 @@ class StateController:
                          f"about it.")
         elif pending is None and self._question is not None and self._question.kind not in CONFIRMATIONS:
             notes.append("I have dropped my question.")
-        self._question = None
-        self._suspended = None
-        self._deferred = None
-        self._session = None
-        self._pending_task = self._relaxed_task = None
+        self._drop_pending()
         return self._plan(goal, _join(prefix, *notes), changed, timings)
 
     # --- multi-step tasks (pipeline.control.task_plans) -------------------------------------
@@ -729,10 +762,13 @@ class StateController:
             return self._keep_question(Reply(REFUSED, str(e)))
         if task is None:
             return self._not_understood(root, reason)
+        if task.avoid and not (task.visits or task.patrol or task.reactions or task.avoid_until or task.avoid_after):
+            # "stay out of columbus" says what not to do and nothing to do: the same as "don't go to
+            # columbus" (dcg.kinds), so the same answer; nothing is flown
+            moves = list_phrase([Goal(NAVIGATE, c).describe(self._world) for c in task.avoid], "or")
+            return self._keep_question(Reply(ACKNOWLEDGED, f"OK, I will not {moves}.", task=task))
         # a new task replaces whatever was pending, as a new command does
-        self._question = self._suspended = None
-        self._deferred = None
-        self._session = None
+        self._drop_pending()
         return self._plan_task(task, "", False, timings)
 
     def _plan_task(self, task: Task, prefix: str, changed: bool, timings: dict[str, float]) -> Reply:
@@ -741,7 +777,7 @@ class StateController:
         if self._question is not None and self._question.kind == task_plans.DROP_CONSTRAINT:
             self._question = None
         if not world.capsule_ids:
-            return Reply(REFUSED, _join(prefix, f"I cannot {task_plans.describe(world, task)}: my world model "
+            return Reply(REFUSED, _join(prefix, f"{task_plans.promise(world, task, can=False)}: my world model "
                                                 f"{world.name!r} has no modules, so I have nowhere to fly."),
                          world_changed=changed, realizable=False, task=task)
         try:
@@ -761,7 +797,7 @@ class StateController:
         if result.realizable:
             route = predicted_route(result.controller, spec, world) if self.predict_route else ()
             rounds = f" ({self.patrol_rounds} rounds)" if task.patrol else ""
-            text = _join(prefix, f"I can {task_plans.describe(world, task)}{rounds}."
+            text = _join(prefix, f"{task_plans.promise(world, task)}{rounds}."
                                  f"{task_plans.route_words(world, route)}")
             return Reply(PLAN, text, world_changed=changed, spec_paths=paths, realizable=True, spec=spec,
                          controller=result.controller, synthesis=result, route=route, task=task,
@@ -806,8 +842,7 @@ class StateController:
         try:
             goal.check(self._world)
         except CommandError as e:
-            self._session = None
-            self._question = None
+            self._close_session()
             return Reply(REFUSED, _join(prefix, str(e)), world_changed=changed)
         return self._plan(goal, prefix, changed, timings)
 
@@ -815,13 +850,11 @@ class StateController:
         world = self._world
         done = _already_done(world, goal)
         if done is not None:     # nothing to fly: say so, plan nothing
-            self._session = None
-            self._question = None
+            self._close_session()
             return Reply(PLAN, _join(prefix, done), world_changed=changed, realizable=True, goal=goal,
                          route=(world.robot_capsule,) if world.robot_capsule else ())
         if not world.capsule_ids:   # a table-top world: there is nowhere to fly to
-            self._session = None
-            self._question = None
+            self._close_session()
             return Reply(REFUSED, _join(prefix, f"I cannot {goal.describe(world)}: my world model "
                                                 f"{world.name!r} has no modules, so I have nowhere to fly."),
                          world_changed=changed, realizable=False, goal=goal)
@@ -829,8 +862,7 @@ class StateController:
         try:
             spec = write_spec(world, goal, encoding=self._encoding_for(world))
         except CommandError as e:   # a command this world model cannot support: said, not raised
-            self._session = None
-            self._question = None
+            self._close_session()
             return Reply(REFUSED, _join(prefix, f"I cannot {goal.describe(world)}: {e}"),
                          world_changed=changed, realizable=False, goal=goal)
         timings["spec_ms"] = _ms(time.perf_counter() - t0)
@@ -846,8 +878,7 @@ class StateController:
         timings["strategy_ms"] = _ms(st.get("strategy", 0.0))
         timings["synthesis_ms"] = _ms(st.get("total", real + st.get("strategy", 0.0)))
         if result.realizable:
-            self._session = None
-            self._question = None
+            self._close_session()
             route = predicted_route(result.controller, spec, world) if self.predict_route else ()
             text = _join(prefix, _plan_words(world, goal, route))
             return Reply(PLAN, text, world_changed=changed, spec_paths=paths, realizable=True,
@@ -895,7 +926,7 @@ class StateController:
         fact = q.fact
         if q.kind == CONFIRM_REMOVE:
             assert fact is not None   # a confirmation is about a fact
-            self._question, self._suspended = self._suspended, None
+            self._resume_suspended()
             if not yes:
                 kept = _fact_words(self._world, fact)
                 return self._keep_question(Reply(ACKNOWLEDGED, f"All right, I keep {kept}."))
@@ -904,7 +935,7 @@ class StateController:
                 return self._replan(text, True, timings)
             return self._keep_question(Reply(ACKNOWLEDGED, text, world_changed=True))
         if q.kind == CONFIRM_MOVE:
-            self._question, self._suspended = self._suspended, None
+            self._resume_suspended()
             deferred, self._deferred = self._deferred, None
             assert fact is not None   # a confirmation is about a fact
             o, p = fact_args(fact)
@@ -927,8 +958,7 @@ class StateController:
             if yes:
                 return Reply(QUESTION, "Please tell me: " + q.text.split(". ", 1)[-1], question=q)
             goal = q.goal
-            self._question = None
-            self._session = None
+            self._close_session()
             return Reply(CANCELLED, f"All right, I will not {goal.describe(self._world)}." if goal
                          else "All right.")
         # a targeted repair question
@@ -964,6 +994,29 @@ def _negated(world: World, fact: Symbol, order: tuple[str, str] | None = None) -
         return f"{display_name(world, a)} is not connected to {display_name(world, b)}"
     o, p = fact_args(fact)
     return f"{object_phrase(world, o)} is not in {object_phrase(world, p)}"
+
+
+#: the grounder's reason for an empty reading when none of the words is known (train.grounder)
+_UNKNOWN_WORDS = re.compile(r"none of the words \((?P<words>.*)\) was seen in training\Z")
+#: how the grounder's reason starts when it held a reading back for want of confidence (train.grounder)
+_UNSURE_REASON = "not sure enough to act"
+#: the reason of an empty root (dcg.kinds): "not understood" again, in the grounder's terms
+_NOTHING_UNDERSTOOD = classify_root(())[1]
+
+
+def _plain_reason(reason: str) -> str:
+    """The grounder's reason for understanding nothing, as the robot says it after "Sorry, I did not
+    understand that": the words it does not know by name, nothing for a reason that only restates
+    "not understood" (an empty reading, an empty utterance), any other reason in brackets."""
+    unknown = _UNKNOWN_WORDS.match(reason)
+    if unknown is not None:
+        words = unknown["words"].split()
+        if len(words) == 1:
+            return f": I don't know the word '{words[0]}'"
+        return f": I don't know any of the words '{' '.join(words)}'"
+    if not reason or reason in (_NOTHING_UNDERSTOOD, "empty utterance"):
+        return ""
+    return f" ({reason})"
 
 
 def _suggestion(world: World, ids: Sequence[str]) -> str:

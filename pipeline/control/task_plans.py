@@ -102,12 +102,12 @@ def explain(world: World, task: Task, realizable: Callable[[Task], bool]) -> tup
     if missing is None:
         for r in relaxations(world, task):
             if realizable(r.relaxed):
-                return f"I cannot {describe(world, task)}: {r.blocks}.", r.ask, r.relaxed
+                return f"{promise(world, task, can=False)}: {r.blocks}.", r.ask, r.relaxed
     if missing is not None:
         d = diagnose(world, Goal(NAVIGATE, missing))
-        return (f"I cannot {describe(world, task)}: {d.text}.",
+        return (f"{promise(world, task, can=False)}. {d.text}",   # d.text: a sentence of its own
                 f"Which module is {display_name(world, missing)} connected to?", None)
-    return (f"I cannot {describe(world, task)}: its constraints leave no way to do it on the hatches I know.",
+    return (f"{promise(world, task, can=False)}: its constraints leave no way to do it on the hatches I know.",
             "Tell me about a hatch I do not know of, or give me a task with fewer constraints.", None)
 
 
@@ -123,31 +123,17 @@ def write_and_solve(world: World, task: Task, encoding: str,
 
 def describe(world: World, task: Task) -> str:
     """The task in words with the modules' names ("visit Harmony, then Columbus; never enter the US Lab")."""
-    from dcg.tasks import Order
+    return task.describe(lambda c: display_name(world, c))
 
-    def n(c: str) -> str:
-        return display_name(world, c)
 
-    parts: list[str] = []
+def promise(world: World, task: Task, can: bool = True) -> str:
+    """"I can visit Harmony, then Columbus" / "I cannot visit ..."; a task with nothing to visit is a
+    promise about how to fly ("I will never enter Harmony" / "I cannot promise to never enter
+    Harmony"), never "I can never enter Harmony", which reads as a thing the robot is unable to do."""
+    words = describe(world, task)
     if task.visits:
-        names = [n(c) for c in task.visits]
-        joined = ", then ".join(names) if task.order == Order.SEQUENCE else list_phrase(names)
-        parts.append(("patrol " if task.patrol else "visit ") + joined)
-    if task.avoid:
-        parts.append("never enter " + list_phrase([n(a) for a in task.avoid], "or"))
-    parts += [f"stay out of {n(a)} until I have been in {n(b)}" for a, b in task.avoid_until]
-    parts += [f"once I have been in {n(a)}, never enter {n(b)}" for a, b in task.avoid_after]
-    for r in task.reactions:
-        if r.event.kind == EventKind.CREW_CALL:
-            parts.append(f"come to {n(r.goal)} whenever the crew calls")
-        elif r.event.kind == EventKind.HATCH_CLOSED:
-            a, b = r.event.capsules
-            parts.append(f"wait in {n(r.goal)} if the hatch between {n(a)} and {n(b)} is closed")
-        elif r.prompt:
-            parts.append(f"go straight from {n(r.event.capsules[0])} to {n(r.goal)}")
-        else:
-            parts.append(f"go to {n(r.goal)} after every visit to {n(r.event.capsules[0])}")
-    return "; ".join(parts)
+        return f"I {'can' if can else 'cannot'} {words}"
+    return f"I will {words}" if can else f"I cannot promise to {words}"
 
 
 def route_words(world: World, route: tuple[str, ...]) -> str:
@@ -155,5 +141,5 @@ def route_words(world: World, route: tuple[str, ...]) -> str:
     return f" Route: {' → '.join(names)}." if len(names) > 1 else ""
 
 
-__all__ = ["DEFAULT_PATROL_ROUNDS", "DROP_CONSTRAINT", "describe", "Relaxation", "explain", "relaxations",
+__all__ = ["DEFAULT_PATROL_ROUNDS", "DROP_CONSTRAINT", "describe", "promise", "Relaxation", "explain", "relaxations",
            "route_words", "unreachable_goal", "write_and_solve", "CommandError", "TaskError", "Reaction"]

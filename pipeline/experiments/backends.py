@@ -18,19 +18,23 @@ and no half-written records from a dying worker).
   a local instance with ``workers`` CPUs is started (or the one already
   initialised in this process is reused). Each trial is a task of 1 CPU with no
   retries (a failure is recorded, not hidden). Workers of a remote cluster must
-  have this package installed.
+  have this package installed. The processes of a local instance this backend
+  started end with the driver, even when it is killed with SIGKILL
+  (:mod:`pipeline.harness.reaper`; Ray's own agents would wait about a minute).
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
+import subprocess
 from collections.abc import Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from typing import Protocol
 
 from dcg.errors import DCGError
+from pipeline.harness import reaper
 from pipeline.harness.interrupts import die_with_parent
 
 from .results import TrialFunction, TrialResult, execute_trial
@@ -114,6 +118,10 @@ def terminate_workers(pool: ProcessPoolExecutor, grace_s: float = 5.0) -> None:
             p.join(grace_s)
 
 
+#: the watchers of the local Ray instances started here (kept: they outlive this process's end)
+_reapers: list[subprocess.Popen[bytes]] = []
+
+
 @dataclass
 class RayBackend:
     """Trials as Ray tasks on a cluster (``address``) or a local Ray instance."""
@@ -133,7 +141,12 @@ class RayBackend:
                 if self.address:
                     ray.init(address=self.address, log_to_driver=False)
                 else:
+                    before = reaper.children_of(os.getpid())
                     ray.init(num_cpus=self.workers, include_dashboard=False, log_to_driver=False)
+                    # the instance's processes (GCS, raylet, monitors) are this process's new children
+                    watcher = reaper.start_reaper(sorted(reaper.children_of(os.getpid()) - before))
+                    if watcher is not None:
+                        _reapers.append(watcher)
             except ConnectionError as e:
                 raise DCGError(f"--address {self.address}: cannot reach a Ray cluster there: {e}") from None
         return ray

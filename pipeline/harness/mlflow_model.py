@@ -119,10 +119,15 @@ def log_grounder(model_dir: str | Path, *, registered_model_name: str | None = N
     """
     import os
 
+    from .progress import stage
+
     os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")
-    return mlflow.pyfunc.log_model(
-        name=MODEL_NAME, python_model=str(Path(__file__).with_name("grounder_pyfunc.py")),
-        artifacts={ARTIFACT: str(model_dir)}, signature=signature(),
-        input_example=pd.DataFrame(INPUT_EXAMPLE) if input_example else None,
-        pip_requirements=pip_requirements(), registered_model_name=registered_model_name,
-        metadata=dict(metadata or {}))
+    what = "logging the model to mlflow" + (f" and registering it as {registered_model_name}"
+                                            if registered_model_name else "")
+    with stage(what):    # copies the model directory and loads it back for the input example
+        return mlflow.pyfunc.log_model(
+            name=MODEL_NAME, python_model=str(Path(__file__).with_name("grounder_pyfunc.py")),
+            artifacts={ARTIFACT: str(model_dir)}, signature=signature(),
+            input_example=pd.DataFrame(INPUT_EXAMPLE) if input_example else None,
+            pip_requirements=pip_requirements(), registered_model_name=registered_model_name,
+            metadata=dict(metadata or {}))

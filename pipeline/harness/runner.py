@@ -65,8 +65,9 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print, *,
     from train.config import load_train_config, resolve_path
     from train.fit import select_examples, train_grounder, training_accuracy
 
-    from . import tracking
-    from .scenario import format_table, load_scenario_config, run_scenario_file
+    from . import progress, tracking
+    from .evaluation_figures import log_evaluation_figures
+    from .scenario import format_table, load_scenario_config, logged_config, run_scenario_file
 
     tcfg = load_train_config(resolve_path(cfg["train_config"]), cfg["train_overrides"])
     model_dir = _in_repo(cfg["model_dir"])
@@ -88,7 +89,8 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print, *,
                                   f"scenarios); the summary tables are this run's summary.md and "
                                   f"tables/*.csv.") as parent:
         tracking.log_config(cfg, "pipeline.yaml")
-        corpus = load_corpus(corpus_path)
+        with progress.stage(f"reading the corpus {tcfg['corpus']['path']}"):
+            corpus = load_corpus(corpus_path)
         # 1. train
         with tracking.run(cfg["mlflow"]["experiment"], run_name="train", tracking_uri=uri, nested=True,
                           kind="train", **stage,
@@ -97,10 +99,14 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print, *,
             tracking.log_config(tcfg)
             examples = select_examples(corpus, tcfg["corpus"]["train_splits"], tcfg["corpus"], tcfg["seed"],
                                        tcfg["corpus"]["train_fraction"])
-            grounder, tr = train_grounder(tcfg, corpus, examples, log=log)
-            acc, _ = training_accuracy(grounder, examples, tcfg["evaluation"]["train_accuracy_limit"], tcfg["seed"])
+            with progress.stage(f"training on {len(examples)} examples: featurising, then fitting"):
+                grounder, tr = train_grounder(tcfg, corpus, examples, log=log)
+            limit = tcfg["evaluation"]["train_accuracy_limit"]
+            with progress.stage(f"scoring the training accuracy on {min(limit, len(examples))} examples"):
+                acc, _ = training_accuracy(grounder, examples, limit, tcfg["seed"])
             grounder.metadata["train_root_accuracy"] = acc
-            grounder.save(model_dir)
+            with progress.stage(f"writing the model to {model_dir}"):
+                grounder.save(model_dir)
             mlflow.log_metrics({"train_time_s": tr.train_s, "n_examples": tr.n_examples,
                                 "n_features": tr.n_features, "train_root_accuracy": acc})
             mlflow.set_tags({"dcg.corpus.hash": tr.corpus_hash, "corpus_hash": tr.corpus_hash,
@@ -126,13 +132,18 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print, *,
                               description=f"Evaluate the grounder on the blind meaning set {name} "
                                           f"(raw text): right / not understood / acted on wrongly."):
                 mexs = load_meaning_set(path)
-                recs = evaluate_meanings(grounder, mexs)
+                recs = evaluate_meanings(grounder, progress.each(f"evaluating on the blind set {name}", mexs,
+                                                        unit="utterances"))
                 summary = rates(recs)
                 summary["overlap"] = overlap_report(mexs, recs, examples)
                 mlflow.log_params({"split": name, "parsed": True})
                 mlflow.log_metrics({k: v["value"] for k, v in summary.items()
                                     if isinstance(v, dict) and "value" in v})
                 tracking.log_json(summary, "evaluation.json")
+                from eval.outcomes import intended_kind
+
+                log_evaluation_figures(name, [intended_kind(r.meaning).value for r in recs],
+                                       [r.kind.value for r in recs], [r.latency_ms for r in recs], 2.0)
             report["free"][name] = summary
             log(f"{name}: commands/facts right {summary['in_scope_right']['value']:.3f}, other talk not acted on "
                 f"{summary['out_of_scope_not_acted']['value']:.3f}, acted on wrongly "
@@ -150,11 +161,17 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print, *,
                                   description=f"Evaluate the grounder on the {split} split "
                                               f"({'parsed from raw text' if parsed else 'annotated trees'}): "
                                               f"root and complete-tree accuracy, latency."):
-                    records, _ = evaluate_examples(grounder, exs, parse=parsed)
+                    records, groundings = evaluate_examples(
+                        grounder, progress.each(f"evaluating on {name}", exs, unit="examples"), parse=parsed)
                     summary = summarize(records, seed=tcfg["seed"])
                     mlflow.log_params({"split": split, "parsed": parsed})
                     mlflow.log_metrics(flat_metrics(summary))
                     tracking.log_json(summary, "evaluation.json")
+                    from dcg.kinds import classify_root
+
+                    log_evaluation_figures(name, [classify_root(r.gold.groundings or ())[0].value for r in records],
+                                           [g.kind.value for g in groundings], [r.latency_ms for r in records],
+                                           2.0)
                 report["evaluation"][name] = summary
                 ra, ta = summary["root_accuracy"], summary["tree_accuracy"]
                 log(f"{name}: root {ra['value']:.3f} [{ra['low']:.3f}, {ra['high']:.3f}], "
@@ -166,8 +183,9 @@ def run_pipeline(cfg: Mapping[str, Any], log: Callable[[str], None] = print, *,
         with tracking.run(cfg["mlflow"]["experiment"], run_name="scenarios", tracking_uri=uri, nested=True,
                           kind="scenarios", config=resolve_path(cfg["scenarios"]),
                           description="The paper's three demonstrations flown with the trained model."):
-            tracking.log_config({k: v for k, v in scfg.items() if not k.startswith("_")}, "scenario.yaml")
-            results = run_scenario_file(scfg, use_mlflow=False, log=log)
+            tracking.log_config(logged_config(scfg), "scenario.yaml")
+            with progress.stage("flying the paper's scenarios"):
+                results = run_scenario_file(scfg, use_mlflow=False, log=log)
             for r in results:
                 mlflow.log_metrics({f"{r.name}.{k}": float(v) for k, v in r.timings.items()})
                 mlflow.log_metric(f"{r.name}.success", float(r.success))

@@ -21,9 +21,10 @@ the specs, strategies' summaries and trajectory plots as artifacts.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -292,6 +293,24 @@ def format_dialogue(result: ScenarioResult) -> str:
     return "\n".join(lines)
 
 
+def logged_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """A scenario config as it is logged to mlflow: without the loader's own keys (``_source``)."""
+    return {k: v for k, v in cfg.items() if not k.startswith("_")}
+
+
+@contextlib.contextmanager
+def tracked_run(cfg: Mapping[str, Any], run_name: str, command: str, config_artifact: str) -> Iterator[None]:
+    """The mlflow run of ``dcg scenario`` (a scenario file or a generated suite): in the config's
+    experiment and store, tagged with ``command``, the config logged as params and as the artifact
+    ``config_artifact``."""
+    from . import tracking
+
+    with tracking.run(cfg["mlflow"]["experiment"], run_name=run_name, tracking_uri=cfg["mlflow"]["tracking_uri"],
+                      tags={"command": command}):
+        tracking.log_config(logged_config(cfg), config_artifact)
+        yield
+
+
 def run_scenario_file(cfg: Mapping[str, Any], *, use_mlflow: bool = True,
                       log: Callable[[str], None] = print) -> list[ScenarioResult]:
     """Run every scenario of a config; log to mlflow; write results under output_dir."""
@@ -310,13 +329,11 @@ def run_scenario_file(cfg: Mapping[str, Any], *, use_mlflow: bool = True,
 
     if not use_mlflow:
         return body()
+    import mlflow
+
     from . import tracking
 
-    with tracking.run(cfg["mlflow"]["experiment"], run_name=f"scenario:{cfg['name'] or Path(cfg['_source']).stem}",
-                      tracking_uri=cfg["mlflow"]["tracking_uri"], tags={"command": "scenario"}):
-        import mlflow
-
-        tracking.log_config({k: v for k, v in cfg.items() if not k.startswith("_")}, "scenario.yaml")
+    with tracked_run(cfg, f"scenario:{cfg['name'] or Path(cfg['_source']).stem}", "scenario", "scenario.yaml"):
         results = body()
         for r in results:
             metrics = {f"{r.name}.{k}": float(v) for k, v in r.timings.items()}

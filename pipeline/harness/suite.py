@@ -43,7 +43,7 @@ from dcg.world import World, atomic_write_text, world_from_dict
 from pipeline.control.session import Session, SimulationOptions, Turn
 from pipeline.sim.geometry import Station
 
-from .scenario import load_or_train_grounder
+from .scenario import load_or_train_grounder, tracked_run
 
 SUITE_SCHEMA: dict[str, Any] = {
     "n": 100,
@@ -411,13 +411,11 @@ def run_suite_file(cfg: Mapping[str, Any], *, use_mlflow: bool = True, log: Call
 
     if not use_mlflow:
         return body()
+    import mlflow
+
     from . import tracking
 
-    with tracking.run(cfg["mlflow"]["experiment"], run_name=f"suite:{cfg['name'] or 'suite'}",
-                      tracking_uri=cfg["mlflow"]["tracking_uri"], tags={"command": "scenario-suite"}):
-        import mlflow
-
-        tracking.log_config({k: v for k, v in cfg.items() if not k.startswith("_")}, "suite.yaml")
+    with tracked_run(cfg, f"suite:{cfg['name'] or 'suite'}", "scenario-suite", "suite.yaml"):
         report = body()
         flat = {k: float(v) for k, v in report.items() if isinstance(v, (int, float)) and v is not None}
         for stage, pct in report["latency_ms"].items():

@@ -10,10 +10,17 @@ run looking finished.
 
 Every experiment this module creates or first uses is tagged
 ``mlflow.experimentKind=custom_model_development`` (:data:`EXPERIMENT_KIND`), the
-tag the mlflow 3 UI reads and writes for an experiment's type, "Machine learning"
-rather than "GenAI apps & agents". (mlflow 3.18's UI also keeps a per-browser
-switch, "GenAI" / "Machine learning" in its sidebar, which wins over the tag; the
-link :func:`ui_url` prints opens the experiment with ``?workflowType=machine_learning``.)
+experiment type "Machine learning" of mlflow 3 (its kind selector reads and writes
+this tag). mlflow 3.18's UI does not read the tag to choose a view, though: its
+workflow navigation is always on, and the view comes from the page address's
+``workflowType`` (``machine_learning`` or ``genai``), else from the browser's own
+switch at the top of the sidebar ("GenAI" / "Model training", kept in the browser's
+local storage as ``mlflow.workflowType_v1``), else GenAI. So every address
+:func:`ui_url` makes (the ones ``dcg train`` and ``dcg run`` print) carries
+``?workflowType=machine_learning`` (:data:`UI_VIEW`), which opens an experiment on its
+runs and a run on its page, whatever the browser's switch says. (Checked in the UI's
+own code, ``mlflow/server/js/build``, and in a headless Chromium against
+``mlflow ui``; the README's "Looking at runs in the mlflow UI" says how to look.)
 
 Every run gets the standard tags of :func:`run_tags` (``dcg.kind``, ``dcg.config``,
 ``dcg.corpus``, ``dcg.corpus.version``, the git commit as
@@ -55,6 +62,8 @@ from dcg.world import repo_root
 EXPERIMENT_KIND_TAG = "mlflow.experimentKind"
 #: its value for model training ("Machine learning" in the UI; "genai_development" is the GenAI view)
 EXPERIMENT_KIND = "custom_model_development"
+#: the address query that opens the mlflow 3.18 UI in its model-training view (see the module docstring)
+UI_VIEW = "workflowType=machine_learning"
 #: the run and experiment tag the UI shows as the description
 NOTE_TAG = "mlflow.note.content"
 GIT_COMMIT_TAG = "mlflow.source.git.commit"
@@ -88,10 +97,17 @@ def setup(experiment: str, tracking_uri: str | None = None):
     A new experiment is created marked as model training (:data:`EXPERIMENT_KIND`);
     an existing one without a kind gets it now (a kind chosen in the UI is kept).
     """
+    from .progress import stage
+
+    uri = resolve_tracking_uri(tracking_uri)
+    with stage(f"opening the mlflow store {uri}"):     # importing mlflow and a new store's schema: seconds
+        return _setup(experiment, uri)
+
+
+def _setup(experiment: str, uri: str):
     import mlflow
 
     _quiet_mlflow()
-    uri = resolve_tracking_uri(tracking_uri)
     mlflow.set_tracking_uri(uri)
     if uri not in _OPENED:
         _OPENED.append(uri)
@@ -129,10 +145,10 @@ def ui_url(run_id: str | None = None, experiment: str | None = None, host: str =
 
     if run_id is not None:
         exp_id = mlflow.get_run(run_id).info.experiment_id
-        return f"{host}/#/experiments/{exp_id}/runs/{run_id}?workflowType=machine_learning"
+        return f"{host}/#/experiments/{exp_id}/runs/{run_id}?{UI_VIEW}"
     exp = mlflow.get_experiment_by_name(experiment or "")
     where = f"experiments/{exp.experiment_id}" if exp is not None else "experiments"
-    return f"{host}/#/{where}?workflowType=machine_learning"
+    return f"{host}/#/{where}?{UI_VIEW}"
 
 
 def ui_command(tracking_uri: str | None = None) -> str:

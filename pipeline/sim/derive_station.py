@@ -33,12 +33,13 @@ from __future__ import annotations
 
 import argparse
 import json
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from dcg.world import atomic_write_text
+from dcg.world import World, atomic_write_text
 
 from .flight import COLLISION_RADIUS_M
 from .geometry import AXIS_NAMES, Box, Capsule, Dock, Hatch, Station, StationError, derive_hatches, union_centroid
@@ -73,13 +74,14 @@ DOCKED_START = (9.816, -9.806, 4.293)
 APPROACH_DISTANCE = 0.5
 
 
-def _fmt(values) -> str:
+def _fmt(values: Iterable[float]) -> str:
     # 7 decimals keeps keepin.json's own precision (0.1 micrometre).
     return "[" + ", ".join(repr(round(float(v), 7)) for v in values) + "]"
 
 
-def station_yaml(keepin: dict, source: str) -> str:
-    """The station YAML text, with a comment on where each number came from."""
+def station_yaml(keepin: Mapping[str, Any], source: str) -> str:
+    """The station YAML text, with a comment on where each number came from (``keepin``: keepin.json
+    as parsed; its ``sequence`` holds the boxes)."""
     sequence = keepin["sequence"]
     boxes = {cid: [Box.from_bounds(sequence[i]) for i in idx] for cid, (_, idx) in MODULE_BOXES.items()}
     lines = [
@@ -121,12 +123,12 @@ def _xyz(v: np.ndarray) -> tuple[float, float, float]:
     return float(v[0]), float(v[1]), float(v[2])
 
 
-def _label(world, capsule: str) -> str:
+def _label(world: World, capsule: str) -> str:
     names = world[capsule].names
     return f"{capsule} ({names[0]})" if names and names[0].replace(" ", "_") != capsule else capsule
 
 
-def station_from_world(world, connections: Iterable[tuple[str, str]] | None = None, *,
+def station_from_world(world: World, connections: Iterable[tuple[str, str]] | None = None, *,
                        collision_radius: float = COLLISION_RADIUS_M) -> Station:
     """The simulator's station for ``world`` (see the module docstring).
 

@@ -26,6 +26,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -79,7 +80,8 @@ class Box:
     def contains(self, points: np.ndarray) -> np.ndarray:
         """Which of the (N, 3) points lie in the closed box."""
         p = np.asarray(points, dtype=float)
-        return np.all((p >= self.lo) & (p <= self.hi), axis=-1)
+        inside: np.ndarray = np.all((p >= self.lo) & (p <= self.hi), axis=-1)
+        return inside
 
     def intersection(self, other: Box, tolerance: float = _TOUCH_TOLERANCE_M) -> tuple[np.ndarray, np.ndarray] | None:
         """The overlap [lo, hi] of two boxes (possibly flat when faces touch), or None."""
@@ -278,7 +280,8 @@ class KeepInVolume:
     def contains(self, points: np.ndarray) -> np.ndarray:
         """Which of the (N, 3) points are inside some keep-in box."""
         p = np.asarray(points, dtype=float).reshape(-1, 1, 3)
-        return np.any(np.all((p >= self._lo) & (p <= self._hi), axis=-1), axis=1)
+        inside: np.ndarray = np.any(np.all((p >= self._lo) & (p <= self._hi), axis=-1), axis=1)
+        return inside
 
     def clearance(self, points: np.ndarray, cap: float = 1.0, chunk: int = 128) -> np.ndarray:
         """Distance from each point to the outside of the keep-in volume, capped at ``cap``.
@@ -290,7 +293,8 @@ class KeepInVolume:
         if len(p) > 1:   # trajectories repeat a point while rotating in place: compute it once
             fresh = np.concatenate([[True], np.any(p[1:] != p[:-1], axis=1)])
             if not fresh.all():
-                return self.clearance(p[fresh], cap, chunk)[np.cumsum(fresh) - 1]
+                repeated: np.ndarray = self.clearance(p[fresh], cap, chunk)[np.cumsum(fresh) - 1]
+                return repeated
         out = np.full(len(p), float(cap))
         if len(p) == 0:
             return out
@@ -379,7 +383,8 @@ class Station:
         lo, hi, owner = self._membership_boxes
         in_box = np.all((p[:, None, :] >= lo) & (p[:, None, :] <= hi), axis=-1)
         owner_matrix = owner[:, None] == np.arange(len(self.capsules))[None, :]
-        return (in_box.astype(np.uint8) @ owner_matrix.astype(np.uint8)) > 0
+        member: np.ndarray = (in_box.astype(np.uint8) @ owner_matrix.astype(np.uint8)) > 0
+        return member
 
     def classify(self, points: np.ndarray) -> np.ndarray:
         """Index (into :attr:`capsule_ids`) of the capsule each point is in; -1 outside."""
@@ -488,7 +493,9 @@ class Station:
     # ---- loading ---------------------------------------------------------
 
     @classmethod
-    def from_mapping(cls, data: Mapping, source: str = "<station>") -> Station:
+    def from_mapping(cls, data: Mapping[str, Any], source: str = "<station>") -> Station:
+        """The station of a parsed station file (``data`` as YAML gives it: checked here, each
+        problem a :class:`StationError` naming ``source``)."""
         if not isinstance(data, Mapping):
             raise StationError(f"{source}: a station file is a mapping with capsules, hatches, dock "
                                f"and collision_radius, got {type(data).__name__}")

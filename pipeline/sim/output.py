@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import gc
 import io
 import json
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -38,8 +40,35 @@ def write_json(path: Path, data: Mapping[str, Any]) -> Path:
     return atomic_write_bytes(path, (json.dumps(data, indent=2, sort_keys=False) + "\n").encode())
 
 
+@contextmanager
+def _young_garbage() -> Iterator[None]:
+    """Free what the block allocated and dropped, reference cycles included, when it ends.
+
+    A matplotlib figure is a web of reference cycles (about 0.7 MB per figure plus its line data)
+    that only the cyclic collector frees. Drawn with the collector running, the figure lives
+    through young collections and is promoted to the oldest generation, which a large process
+    (a long chat session, a test suite) collects rarely: one figure per mission then piles up.
+    With the collector paused, everything the block allocated is still in the youngest
+    generation when it ends, so collecting that generation alone (milliseconds, whatever the
+    size of the process) frees the figure."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+        gc.collect(0)
+
+
 def station_plot_png(station: Station, trajectory: Trajectory | None = None, title: str = "") -> bytes:
-    """Top-down (x-y) PNG of the module boxes, hatches, capsule centres and the robot's path."""
+    """Top-down (x-y) PNG of the module boxes, hatches, capsule centres and the robot's path
+    (its figure freed before this returns: see :func:`_young_garbage`)."""
+    with _young_garbage():
+        return _station_plot_png(station, trajectory, title)
+
+
+def _station_plot_png(station: Station, trajectory: Trajectory | None, title: str) -> bytes:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from matplotlib.patches import Rectangle

@@ -71,7 +71,8 @@ def from_matrix(m: np.ndarray) -> np.ndarray:
         q[j] = (m[j, i] + m[i, j]) / s
         q[k] = (m[k, i] + m[i, k]) / s
     quat = np.array(q)
-    return quat / np.linalg.norm(quat)
+    unit: np.ndarray = quat / np.linalg.norm(quat)
+    return unit
 
 
 def face_forward(direction: np.ndarray) -> np.ndarray:
@@ -104,4 +105,5 @@ def yaw(q: np.ndarray) -> np.ndarray:
     """Heading about world z (rad) of quaternion(s) q."""
     q = np.asarray(q, dtype=float)
     x, y, z, w = np.moveaxis(q, -1, 0)
-    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    heading: np.ndarray = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return heading

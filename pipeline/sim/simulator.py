@@ -126,7 +126,8 @@ class Trajectory:
 class _Log:
     chunks: list[tuple[np.ndarray, ...]] = field(default_factory=list)
 
-    def append(self, t, pos, att, cap, vel, omega) -> None:
+    def append(self, t: np.ndarray, pos: np.ndarray, att: np.ndarray, cap: np.ndarray, vel: np.ndarray,
+               omega: np.ndarray) -> None:
         self.chunks.append((t, pos, att, cap, vel, omega))
 
 

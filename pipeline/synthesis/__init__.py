@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from .controller import Controller
 from .counterstrategy import CounterStrategy, EnvironmentWinningSet
@@ -28,6 +29,9 @@ from .game import Game
 from .spec import GR1Spec, IntegerVariable, check_spec, load_spec, parse_slugsin, write_slugsin, write_structuredslugs
 from .strategy import SymbolicStrategy
 from .structured import parse_structuredslugs
+
+if TYPE_CHECKING:    # io_json reads dcg.world: not imported for a type alone
+    from .io_json import ExplicitStrategy
 
 __all__ = [
     "Controller", "CounterStrategy", "EnvironmentWinningSet", "GR1Spec", "IntegerVariable",
@@ -52,7 +56,7 @@ class SynthesisResult:
 
     realizable: bool
     controller: Controller | None = None
-    explicit: dict | None = None
+    explicit: ExplicitStrategy | None = None
     counterstrategy: CounterStrategy | None = None
     env_winning: EnvironmentWinningSet | None = None
     timings: dict[str, float] = field(default_factory=dict)

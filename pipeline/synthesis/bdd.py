@@ -15,20 +15,93 @@ from __future__ import annotations
 
 import os
 from collections import OrderedDict
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from types import ModuleType
+from typing import Protocol, Self, cast
 
 from .errors import SynthesisError
 
 BACKENDS = ("cudd", "autoref")
 ENV_VAR = "DCG_BDD_BACKEND"
 
-_cudd_module: Any = None
+
+class BDDNode(Protocol):
+    """A BDD of either backend (``dd.autoref.Function``, ``dd.cudd.Function``): the operations the
+    games and strategies use. Nodes only meet nodes of their own manager."""
+
+    def __and__(self, other: Self, /) -> Self: ...
+
+    def __or__(self, other: Self, /) -> Self: ...
+
+    def __invert__(self) -> Self: ...
+
+    def __eq__(self, other: object, /) -> bool: ...
+
+    def __ne__(self, other: object, /) -> bool: ...
+
+    def __hash__(self) -> int: ...
+
+    def __len__(self) -> int: ...
+
+    @property
+    def level(self) -> int: ...
+
+    @property
+    def var(self) -> str | None:
+        """The variable a non-terminal node tests (``None`` at a terminal)."""
+
+    @property
+    def low(self) -> Self | None:
+        """The else-branch of a non-terminal node, before :attr:`negated` (``None`` at a terminal)."""
+
+    @property
+    def high(self) -> Self | None: ...
+
+    @property
+    def negated(self) -> bool: ...
+
+
+class BDDBackend(Protocol):
+    """A backend's manager (``dd.autoref.BDD``, ``dd.cudd.BDD``) as :class:`Manager` uses it."""
+
+    @property
+    def true(self) -> BDDNode: ...
+
+    @property
+    def false(self) -> BDDNode: ...
+
+    def declare(self, *variables: str) -> None: ...
+
+    def configure(self, *, reordering: bool) -> object: ...
+
+    def var(self, name: str, /) -> BDDNode: ...
+
+    def level_of_var(self, name: str, /) -> int: ...
+
+    def exist(self, qvars: Iterable[str], u: BDDNode, /) -> BDDNode: ...
+
+    def forall(self, qvars: Iterable[str], u: BDDNode, /) -> BDDNode: ...
+
+    def let(self, definitions: Mapping[str, str] | Mapping[str, bool], u: BDDNode, /) -> BDDNode: ...
+
+    def apply(self, op: str, u: BDDNode, v: BDDNode, /) -> BDDNode: ...
+
+    def cube(self, dvars: Mapping[str, bool], /) -> BDDNode: ...
+
+    def count(self, u: BDDNode, /, nvars: int) -> int: ...
+
+    def __len__(self) -> int: ...
+
+
+#: ``\E qvars: u /\ v`` or ``\A qvars: u \/ v``, with the quantified variables last (as CUDD's).
+Quantified = Callable[[BDDNode, BDDNode, Iterable[str]], BDDNode]
+
+_cudd_module: ModuleType | None = None
 _cudd_checked = False
 
 
-def _cudd():
+def _cudd() -> ModuleType | None:
     """The ``dd.cudd`` module, or ``None`` if it cannot be imported."""
     global _cudd_module, _cudd_checked
     if not _cudd_checked:
@@ -63,14 +136,16 @@ class Manager:
     """
 
     backend: str
-    bdd: Any
+    bdd: BDDBackend
     variables: tuple[str, ...]
     #: Cache of formula text -> BDD (formulas of specs solved on this manager).
-    formula_cache: dict = field(default_factory=dict)
+    formula_cache: dict[str, BDDNode] = field(default_factory=dict)
+    _and_exists: Quantified = field(init=False, repr=False)
+    _or_forall: Quantified = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        if self.backend == "cudd":
-            m = _cudd()
+        m = _cudd() if self.backend == "cudd" else None
+        if m is not None:
             self._and_exists = m.and_exists
             self._or_forall = m.or_forall
         else:
@@ -79,39 +154,57 @@ class Manager:
             self._or_forall = lambda u, v, qvars: bdd.forall(qvars, u | v)
 
     @property
-    def true(self):
+    def true(self) -> BDDNode:
         return self.bdd.true
 
     @property
-    def false(self):
+    def false(self) -> BDDNode:
         return self.bdd.false
 
-    def var(self, name: str):
+    def var(self, name: str) -> BDDNode:
         return self.bdd.var(name)
 
-    def exist(self, qvars: Iterable[str], u):
+    def exist(self, qvars: Iterable[str], u: BDDNode) -> BDDNode:
         """``\\E qvars: u``."""
         return self.bdd.exist(qvars, u)
 
-    def forall(self, qvars: Iterable[str], u):
+    def forall(self, qvars: Iterable[str], u: BDDNode) -> BDDNode:
         """``\\A qvars: u``."""
         return self.bdd.forall(qvars, u)
 
-    def and_exists(self, u, v, qvars):
+    def and_exists(self, u: BDDNode, v: BDDNode, qvars: Iterable[str]) -> BDDNode:
         """``\\E qvars: u /\\ v`` (relational product, without building ``u /\\ v``)."""
         return self._and_exists(u, v, qvars)
 
-    def or_forall(self, u, v, qvars):
+    def or_forall(self, u: BDDNode, v: BDDNode, qvars: Iterable[str]) -> BDDNode:
         """``\\A qvars: u \\/ v``."""
         return self._or_forall(u, v, qvars)
 
-    def rename(self, u, mapping: dict[str, str]):
+    def rename(self, u: BDDNode, mapping: dict[str, str]) -> BDDNode:
         """Substitute variables for variables (e.g. priming ``x -> x'``)."""
         return self.bdd.let(mapping, u)
 
-    def restrict(self, u, values: dict[str, bool]):
+    def restrict(self, u: BDDNode, values: dict[str, bool]) -> BDDNode:
         """Cofactor ``u`` by a partial assignment."""
         return self.bdd.let(values, u)
+
+    def cube(self, values: dict[str, bool]) -> BDDNode:
+        """The conjunction of the literals of a partial assignment."""
+        return self.bdd.cube(values)
+
+    def xor(self, u: BDDNode, v: BDDNode) -> BDDNode:
+        return self.bdd.apply("xor", u, v)
+
+    def count(self, u: BDDNode, nvars: int) -> int:
+        """The number of assignments of ``nvars`` variables that satisfy ``u``."""
+        return int(self.bdd.count(u, nvars=nvars))
+
+    def level_of_var(self, name: str) -> int:
+        return self.bdd.level_of_var(name)
+
+    def copy_to(self, u: BDDNode, target: Manager, cache: dict[int, BDDNode]) -> BDDNode:
+        """``u`` in ``target``'s BDD (``cache`` shares the copied nodes between calls)."""
+        return _copy_bdd(u, target.bdd, cache)
 
     def set_reordering(self, enabled: bool) -> None:
         self.bdd.configure(reordering=enabled)
@@ -123,7 +216,20 @@ class Manager:
 _SMALL_VARS = 24  # at most this many (primed and unprimed) bits: a small manager
 _CACHED_VARS = 64  # managers of at most this many bits are kept for reuse (large ones are not)
 _CACHE_SIZE = 16
-_managers: OrderedDict[tuple, Manager] = OrderedDict()
+_managers: OrderedDict[tuple[str, tuple[str, ...]], Manager] = OrderedDict()
+
+
+def _copy_function() -> Callable[[BDDNode, BDDBackend, dict[int, BDDNode]], BDDNode]:
+    """``dd._copy.copy_bdd``, typed as used here: it walks a node's ``low``/``high``/``var``/``negated``
+    and calls the target's ``var``/``ite``/``true``/``false``, which both backends have; dd types its
+    arguments with protocols of its own, which this module's do not claim to be."""
+    from dd._copy import copy_bdd
+
+    return cast(Callable[[BDDNode, BDDBackend, dict[int, BDDNode]], BDDNode], copy_bdd)
+
+
+def _copy_bdd(u: BDDNode, target: BDDBackend, cache: dict[int, BDDNode]) -> BDDNode:
+    return _copy_function()(u, target, cache)
 
 
 def get_manager(variables: tuple[str, ...], backend: str | None = None, *, fresh: bool = False,
@@ -139,25 +245,28 @@ def get_manager(variables: tuple[str, ...], backend: str | None = None, *, fresh
     if not fresh and key in _managers:
         _managers.move_to_end(key)
         return _managers[key]
-    if name == "cudd":
-        m = _cudd()
-        if len(variables) <= _SMALL_VARS:
-            bdd = m.BDD(memory_estimate=2 ** 24, initial_cache_size=2 ** 12)
-        else:
-            bdd = m.BDD()
+    m = _cudd() if name == "cudd" else None
+    bdd: BDDBackend
+    if m is not None:
+        cudd_bdd = m.BDD(memory_estimate=2 ** 24, initial_cache_size=2 ** 12) if len(variables) <= _SMALL_VARS \
+            else m.BDD()
+        cudd_bdd.declare(*variables)
+        if group_pairs and len(variables) > _SMALL_VARS and len(variables) % 2 == 0:
+            # Keep every bit next to its primed copy during reordering (CUDD group sifting):
+            # halves the sifting work and keeps the interleaved order that renaming likes.
+            cudd_bdd.group({v: 2 for v in variables[::2]})
+        if len(variables) > _SMALL_VARS:
+            # Sifting may grow the BDDs by at most 10% while moving a variable (CUDD's
+            # default is 20%); slugs' manager takes this "reorderingMaxBlowup" parameter
+            # too. Halves the reordering time on AMBA 4/5 and lowers the peak node count.
+            cudd_bdd.configure(max_growth=1.1)
+        bdd = cudd_bdd
     else:
         import dd.autoref as autoref
-        bdd = autoref.BDD()
-    bdd.declare(*variables)
-    if group_pairs and name == "cudd" and len(variables) > _SMALL_VARS and len(variables) % 2 == 0:
-        # Keep every bit next to its primed copy during reordering (CUDD group sifting):
-        # halves the sifting work and keeps the interleaved order that renaming likes.
-        bdd.group({v: 2 for v in variables[::2]})
-    if name == "cudd" and len(variables) > _SMALL_VARS:
-        # Sifting may grow the BDDs by at most 10% while moving a variable (CUDD's
-        # default is 20%); slugs' manager takes this "reorderingMaxBlowup" parameter
-        # too. Halves the reordering time on AMBA 4/5 and lowers the peak node count.
-        bdd.configure(max_growth=1.1)
+        # autoref's methods take its own Function, the protocol any BDDNode: the manager only ever
+        # hands a backend the nodes that backend made
+        bdd = cast(BDDBackend, autoref.BDD())
+        bdd.declare(*variables)
     bdd.configure(reordering=reordering)
     mgr = Manager(name, bdd, variables)
     if not fresh:

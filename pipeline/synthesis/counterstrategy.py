@@ -14,18 +14,23 @@ layers finitely often and then blocks ``G_j`` forever while visiting every
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from typing import TYPE_CHECKING
 
+from .bdd import BDDNode
 from .errors import SynthesisError
 from .fixpoint import CounterSolution
 from .game import Game
 from .strategy import determinize, enumerate_assignments, format_values
 
+if TYPE_CHECKING:    # io_json reads dcg.world: not imported for a type alone
+    from .io_json import CounterNode, ExplicitStrategy
+
 
 class EnvironmentWinningSet:
     """The positions ``(x, y)`` from which the environment wins, as a BDD and enumerable."""
 
-    def __init__(self, game: Game, bdd_node):
+    def __init__(self, game: Game, bdd_node: BDDNode):
         self.game = game
         self.bdd = bdd_node
         self.variables = game.x + game.y
@@ -34,12 +39,12 @@ class EnvironmentWinningSet:
         return self.game.mgr.restrict(self.bdd, {v: bool(position[v]) for v in self.variables}) \
             != self.game.mgr.false
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[dict[str, bool]]:
         return enumerate_assignments(self.game.mgr, self.bdd, self.variables)
 
     def count(self) -> int:
         """Number of positions."""
-        return int(self.game.mgr.bdd.count(self.bdd, nvars=len(self.variables)))
+        return self.game.mgr.count(self.bdd, len(self.variables))
 
     def __len__(self) -> int:
         return self.count()
@@ -156,7 +161,7 @@ class CounterStrategy:
                 return dict(self._inputs)
         raise AssertionError("no environment move in its winning region")
 
-    def explicit(self, max_nodes: int = 100_000) -> dict:
+    def explicit(self, max_nodes: int = 100_000) -> ExplicitStrategy:
         """The counterstrategy as an explicit graph (JSON-able, like slugs' ``--counterStrategy``).
 
         Nodes are positions with the environment's memory; ``trans`` lists one
@@ -165,15 +170,15 @@ class CounterStrategy:
         """
         game, mgr = self.game, self.mgr
         pre = game.x + game.y
-        lookup: dict[tuple, int] = {}
-        records: list[tuple[dict, tuple[int, int]]] = []
+        lookup: dict[tuple[tuple[bool, ...], tuple[int, int]], int] = {}
+        records: list[tuple[dict[str, bool], tuple[int, int]]] = []
         initial = self.initial if self.robotics_init else self.initial & game.sys_init
         for values in enumerate_assignments(mgr, initial, pre):
             r = self._winning_layer(values)
             memory = (self._choose_goal(r, values), 0)
             lookup[(tuple(values[v] for v in pre), memory)] = len(records)
             records.append((values, memory))
-        nodes: dict[str, dict] = {}
+        nodes: dict[str, CounterNode] = {}
         head = 0
         while head < len(records):
             if len(records) > max_nodes:
@@ -184,7 +189,7 @@ class CounterStrategy:
             x_next = self._move(r)
             xp = {v + "'": b for v, b in x_next.items()}
             answers = mgr.restrict(game.sys_trans, {**state, **xp})
-            trans = []
+            trans: list[int] = []
             for yp in enumerate_assignments(mgr, answers, game.yp):
                 transition = {**state, **xp, **yp}
                 target = {v[:-1]: b for v, b in {**xp, **yp}.items()}

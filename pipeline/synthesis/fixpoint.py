@@ -27,8 +27,8 @@ Realizability, for the chosen initial-state semantics::
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
+from .bdd import BDDNode
 from .game import Game
 
 
@@ -43,10 +43,10 @@ class StrategyEntry:
     """
 
     goal: int
-    targets: Any
-    cases: Any = None
+    targets: BDDNode
+    cases: BDDNode | None = None
 
-    def moves_available(self, game: Game):
+    def moves_available(self, game: Game) -> BDDNode:
         if self.cases is None:
             self.cases = game.mgr.and_exists(game.sys_trans, self.targets, game.yp)
         return self.cases
@@ -56,11 +56,11 @@ class StrategyEntry:
 class GR1Solution:
     """Winning positions of the system and the data to extract a strategy from."""
 
-    winning: Any
+    winning: BDDNode
     entries: list[StrategyEntry]
     #: Goals cycled through by the strategy's goal counter (``G_j``; in cooperative
     #: mode followed by the modified environment liveness assumptions).
-    goals: list
+    goals: list[BDDNode]
     iterations: dict[str, int] = field(default_factory=dict)
 
 
@@ -89,20 +89,20 @@ def solve_gr1(game: Game, *, recycle: bool = True, split_cases: bool = False) ->
     z = true
     # X values of the previous iteration of Z, by (j, Y-iteration k, i); and the
     # number of Y-iterations goal j took then.
-    previous: dict[tuple[int, int, int], Any] = {}
+    previous: dict[tuple[int, int, int], BDDNode] = {}
     previous_rounds: dict[int, int] = {}
     counts = {"Z": 0, "Y": 0, "X": 0}
     yp, xp, not_e = game.yp, game.xp, game.not_env_trans
     while True:
         counts["Z"] += 1
         entries: list[StrategyEntry] = []
-        current: dict[tuple[int, int, int], Any] = {}
+        current: dict[tuple[int, int, int], BDDNode] = {}
         rounds: dict[int, int] = {}
         next_z = true
         z_primed = game.prime(z)
         for j, g in enumerate(goals):
             live = g & z_primed
-            live_cases = mgr.and_exists(game.sys_trans, live, yp) if split else None
+            live_cases = mgr.and_exists(game.sys_trans, live, yp) if split else false   # read only if split
             y = false
             k = 0
             while True:
@@ -183,7 +183,7 @@ def solve_cooperative(game: Game) -> GR1Solution:
     n_goals = len(goals)
     counts = {"Z": 0, "Y": 0, "X": 0, "C": 0}
     z = true
-    towards: list = [false] * len(assumptions)
+    towards: list[BDDNode] = [false] * len(assumptions)
     while True:
         counts["Z"] += 1
         entries: list[StrategyEntry] = []
@@ -243,7 +243,7 @@ def solve_cooperative(game: Game) -> GR1Solution:
     return GR1Solution(z, entries, extended, counts)
 
 
-def initially_winning(game: Game, winning, robotics: bool) -> bool:
+def initially_winning(game: Game, winning: BDDNode, robotics: bool) -> bool:
     """The realizability condition on the initial positions (module docstring)."""
     mgr = game.mgr
     if robotics:
@@ -253,7 +253,7 @@ def initially_winning(game: Game, winning, robotics: bool) -> bool:
     return (game.env_init & ~good) == mgr.false
 
 
-def winning_initial_positions(game: Game, winning, robotics: bool):
+def winning_initial_positions(game: Game, winning: BDDNode, robotics: bool) -> BDDNode:
     """Initial positions the strategy starts from: ``W /\\ theta_s /\\ theta_e`` (as slugs)."""
     return winning & game.sys_init & game.env_init
 
@@ -267,10 +267,10 @@ class CounterSolution:
     environment move sets (over ``x y x'``) of the iterations of ``mu X``.
     """
 
-    winning: Any
-    levels: list
-    y_sets: list[list]
-    moves: list[list[list[list]]]
+    winning: BDDNode
+    levels: list[BDDNode]
+    y_sets: list[list[BDDNode]]
+    moves: list[list[list[list[BDDNode]]]]
 
 
 def solve_counter(game: Game, keep_moves: bool = True) -> CounterSolution:
@@ -280,21 +280,24 @@ def solve_counter(game: Game, keep_moves: bool = True) -> CounterSolution:
     s, e = game.sys_trans, game.env_trans
     not_s = ~s
     z = false
-    levels, y_sets, all_moves = [], [], []
+    levels: list[BDDNode] = []
+    y_sets: list[list[BDDNode]] = []
+    all_moves: list[list[list[list[BDDNode]]]] = []
     while True:
         next_z = false
         z_primed = game.prime(z)
-        ys, moves_r = [], []
+        ys: list[BDDNode] = []
+        moves_r: list[list[list[BDDNode]]] = []
         for g in game.sys_liveness:
             live = ~g | z_primed
             y = true
             while True:
                 live_y = live & game.prime(y)
                 good = y
-                moves_j = []
+                moves_j: list[list[BDDNode]] = []
                 for a in game.env_liveness:
                     x = false
-                    moves_i = []
+                    moves_i: list[BDDNode] = []
                     while True:
                         target = live_y & (game.prime(x) | a)
                         found = e & mgr.forall(game.yp, not_s | target)

@@ -17,14 +17,40 @@ from __future__ import annotations
 import functools
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Generic, TypeVar
+from typing import Final, Generic, Literal, ParamSpec, TypeAlias, TypeVar
 
 T = TypeVar("T")
+_P = ParamSpec("_P")
 
-#: Instruction codes of the postfix program.
-VAR, CONST, NOT, AND, OR, XOR, MEM_BEGIN, STORE, MEM_END, RECALL = range(10)
+#: Instruction codes of the postfix program (each its own literal type, so that an instruction's
+#: code tells the type checker what its operand is).
+VAR: Final = 0
+CONST: Final = 1
+NOT: Final = 2
+AND: Final = 3
+OR: Final = 4
+XOR: Final = 5
+MEM_BEGIN: Final = 6
+STORE: Final = 7
+MEM_END: Final = 8
+RECALL: Final = 9
 
-_BINARY = {"&": AND, "|": OR, "^": XOR}
+_Operator: TypeAlias = Literal[2, 3, 4, 5]            # NOT AND OR XOR
+#: One instruction: ``(VAR, name)``, ``(CONST, value)``, ``(RECALL, index)`` or a bare code.
+Instruction: TypeAlias = (tuple[Literal[0], str] | tuple[Literal[1], bool] | tuple[Literal[9], int]
+                          | tuple[Literal[2, 3, 4, 5, 6, 7, 8]])
+Program: TypeAlias = tuple[Instruction, ...]
+
+_BINARY: dict[str, _Operator] = {"&": AND, "|": OR, "^": XOR}
+
+
+@dataclass
+class _Frame:
+    """An operator still waiting for operands while parsing (``$`` counts the elements it stored)."""
+
+    kind: Literal[2, 3, 4, 5, 6]                        # an operator or MEM_BEGIN
+    remaining: int
+    stored: int = 0
 
 
 class FormulaSyntaxError(ValueError):
@@ -40,7 +66,7 @@ class Formula:
     """A parsed prefix formula: its text, postfix program and the variables it names."""
 
     text: str
-    program: tuple[tuple, ...]
+    program: Program
     variables: frozenset[str]
 
     def evaluate(self, algebra: Algebra[T]) -> T:
@@ -63,36 +89,36 @@ class Algebra(Generic[T]):
     xor: Callable[[T, T], T]
 
 
-def run(program: tuple[tuple, ...], a: Algebra[T]) -> T:
+def run(program: Program, a: Algebra[T]) -> T:
     """Execute a postfix ``program`` on a value stack (and a stack of memories for ``$``)."""
-    stack: list = []
-    memories: list[list] = []
+    stack: list[T] = []
+    memories: list[list[T]] = []
     push = stack.append
     pop = stack.pop
     for ins in program:
-        code = ins[0]
-        if code == VAR:
+        # ins[0] compared each time (not once into a local): that is what narrows ins to its operand
+        if ins[0] == VAR:
             push(a.var(ins[1]))
-        elif code == NOT:
+        elif ins[0] == NOT:
             push(a.neg(pop()))
-        elif code == AND:
+        elif ins[0] == AND:
             r = pop()
             push(a.conj(pop(), r))
-        elif code == OR:
+        elif ins[0] == OR:
             r = pop()
             push(a.disj(pop(), r))
-        elif code == XOR:
+        elif ins[0] == XOR:
             r = pop()
             push(a.xor(pop(), r))
-        elif code == CONST:
+        elif ins[0] == CONST:
             push(a.const(ins[1]))
-        elif code == RECALL:
+        elif ins[0] == RECALL:
             push(memories[-1][ins[1]])
-        elif code == STORE:
+        elif ins[0] == STORE:
             memories[-1].append(pop())
-        elif code == MEM_BEGIN:
+        elif ins[0] == MEM_BEGIN:
             memories.append([])
-        elif code == MEM_END:
+        elif ins[0] == MEM_END:
             push(memories.pop()[-1])
     assert len(stack) == 1 and not memories
     return stack[0]
@@ -108,10 +134,9 @@ def parse_prefix(text: str) -> Formula:
     tokens = text.split()
     if not tokens:
         raise FormulaSyntaxError("empty formula")
-    program: list[tuple] = []
+    program: list[Instruction] = []
     emit = program.append
-    # Frames of operators still waiting for operands: [kind, remaining, stored_count]
-    frames: list[list] = []
+    frames: list[_Frame] = []
     variables: set[str] = set()
     pos = 0
     n = len(tokens)
@@ -125,9 +150,9 @@ def parse_prefix(text: str) -> Formula:
         pos += 1
         value_complete = False
         if tok in _BINARY:
-            frames.append([_BINARY[tok], 2, 0])
+            frames.append(_Frame(_BINARY[tok], 2))
         elif tok == "!":
-            frames.append([NOT, 1, 0])
+            frames.append(_Frame(NOT, 1))
         elif tok == "1" or tok == "0":
             emit((CONST, tok == "1"))
             value_complete = True
@@ -140,7 +165,7 @@ def parse_prefix(text: str) -> Formula:
                 raise FormulaSyntaxError(
                     f"expected a positive number of memory elements after '$', found '{count}'", count)
             emit((MEM_BEGIN,))
-            frames.append([MEM_BEGIN, int(count), 0])
+            frames.append(_Frame(MEM_BEGIN, int(count)))
         elif tok == "?":
             if pos >= n:
                 raise FormulaSyntaxError("expected number after memory recall operator '?'", tok)
@@ -149,10 +174,10 @@ def parse_prefix(text: str) -> Formula:
             if not idx.isdigit():
                 raise FormulaSyntaxError(
                     f"expected number after memory recall operator '?', found '{idx}'", idx)
-            mem = next((f for f in reversed(frames) if f[0] == MEM_BEGIN), None)
+            mem = next((f for f in reversed(frames) if f.kind == MEM_BEGIN), None)
             if mem is None:
                 raise FormulaSyntaxError(f"memory recall '? {idx}' outside of a '$' memory", idx)
-            if int(idx) >= mem[2]:
+            if int(idx) >= mem.stored:
                 raise FormulaSyntaxError(
                     f"trying to recall memory element {idx} that has not been stored (yet)", idx)
             emit((RECALL, int(idx)))
@@ -168,14 +193,14 @@ def parse_prefix(text: str) -> Formula:
                 done = True
                 break
             top = frames[-1]
-            if top[0] == MEM_BEGIN:
+            if top.kind == MEM_BEGIN:
                 emit((STORE,))
-                top[2] += 1
-            top[1] -= 1
-            if top[1] > 0:
+                top.stored += 1
+            top.remaining -= 1
+            if top.remaining > 0:
                 break
             frames.pop()
-            emit((MEM_END,) if top[0] == MEM_BEGIN else (top[0],))
+            emit((MEM_END,) if top.kind == MEM_BEGIN else (top.kind,))
     if not done:
         raise FormulaSyntaxError("premature end of line (an operator lacks operands)")
     return Formula(" ".join(tokens), tuple(program), frozenset(variables))
@@ -190,12 +215,16 @@ def parse_prefix(text: str) -> Formula:
 _PREC = {"atom": 9, "!": 8, "&": 4, "|": 3, "^": 2}
 
 
-def _paren(item: tuple[int, str], prec: int) -> str:
+#: Infix text with the precedence of its outermost operator.
+_Infix: TypeAlias = tuple[int, str]
+
+
+def _paren(item: _Infix, prec: int) -> str:
     p, s = item
     return s if p >= prec else f"({s})"
 
 
-_INFIX = Algebra(
+_INFIX: Algebra[_Infix] = Algebra(
     var=lambda v: (9, v),
     const=lambda b: (9, "TRUE" if b else "FALSE"),
     neg=lambda a: (8, "!" + _paren(a, 8)),
@@ -211,9 +240,9 @@ def to_infix(formula: Formula, max_length: int = 200_000) -> str:
     Memory recalls are expanded; raises :class:`FormulaSyntaxError` if the
     expansion would exceed ``max_length`` characters.
     """
-    def guard(op):
-        def wrapped(*args):
-            res = op(*args)
+    def guard(op: Callable[_P, _Infix]) -> Callable[_P, _Infix]:
+        def wrapped(*args: _P.args, **kwargs: _P.kwargs) -> _Infix:
+            res = op(*args, **kwargs)
             if len(res[1]) > max_length:
                 raise FormulaSyntaxError("formula too large to print in infix form")
             return res

@@ -13,9 +13,8 @@ computed with a relational product for ``\\E y'`` and ``or_forall`` for ``\\A x'
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
-from .bdd import Manager, get_manager
+from .bdd import BDDBackend, BDDNode, Manager, get_manager
 from .formula import Algebra, Formula
 from .spec import CheckedSpec, GR1Spec, check_spec
 
@@ -39,15 +38,16 @@ class Game:
     y: tuple[str, ...]
     xp: tuple[str, ...]
     yp: tuple[str, ...]
-    env_init: Any
-    sys_init: Any
-    env_trans: Any
-    sys_trans: Any
+    env_init: BDDNode
+    sys_init: BDDNode
+    env_trans: BDDNode
+    sys_trans: BDDNode
     #: ``A_i`` (``[1]`` if the spec has none, as slugs adds TRUE).
-    env_liveness: list
+    env_liveness: list[BDDNode]
     #: ``G_j`` (``[1]`` if the spec has none).
-    sys_liveness: list
-    not_env_trans: Any = None
+    sys_liveness: list[BDDNode]
+    #: ``~rho_e`` (computed from ``env_trans``).
+    not_env_trans: BDDNode = field(init=False)
     prime_map: dict[str, str] = field(default_factory=dict)
     unprime_map: dict[str, str] = field(default_factory=dict)
 
@@ -57,7 +57,7 @@ class Game:
         self.unprime_map = {v + "'": v for v in self.x + self.y}
 
     @property
-    def bdd(self):
+    def bdd(self) -> BDDBackend:
         return self.mgr.bdd
 
     @property
@@ -68,33 +68,31 @@ class Game:
     def post(self) -> tuple[str, ...]:
         return self.xp + self.yp
 
-    def prime(self, u):
+    def prime(self, u: BDDNode) -> BDDNode:
         """``u[x, y := x', y']`` (a set of positions as a set of targets)."""
         return self.mgr.rename(u, self.prime_map)
 
-    def unprime(self, u):
+    def unprime(self, u: BDDNode) -> BDDNode:
         """``u[x', y' := x, y]``."""
         return self.mgr.rename(u, self.unprime_map)
 
-    def cox(self, targets):
+    def cox(self, targets: BDDNode) -> BDDNode:
         """``\\A x'. \\E y'. (rho_e -> rho_s /\\ targets)``: positions from which the
         system can force a transition in ``rho_s /\\ targets`` (or ``rho_e`` fails)."""
         w = self.mgr.and_exists(self.sys_trans, targets, self.yp)
         return self.mgr.or_forall(self.not_env_trans, w, self.xp)
 
-    def cox_of_system_moves(self, moves):
+    def cox_of_system_moves(self, moves: BDDNode) -> BDDNode:
         """``\\A x'. (rho_e -> \\E y'. moves)`` for ``moves`` that already include ``rho_s``."""
         return self.mgr.or_forall(self.not_env_trans, self.mgr.exist(self.yp, moves), self.xp)
 
 
-def _bdd_algebra(mgr: Manager) -> Algebra:
-    bdd = mgr.bdd
-    return Algebra(var=bdd.var, const=lambda b: bdd.true if b else bdd.false,
-                   neg=lambda a: ~a, conj=lambda a, b: a & b, disj=lambda a, b: a | b,
-                   xor=lambda a, b: bdd.apply("xor", a, b))
+def _bdd_algebra(mgr: Manager) -> Algebra[BDDNode]:
+    return Algebra(var=mgr.var, const=lambda b: mgr.true if b else mgr.false,
+                   neg=lambda a: ~a, conj=lambda a, b: a & b, disj=lambda a, b: a | b, xor=mgr.xor)
 
 
-def formula_bdd(mgr: Manager, f: Formula):
+def formula_bdd(mgr: Manager, f: Formula) -> BDDNode:
     """The BDD of formula ``f`` on ``mgr`` (cached per manager)."""
     cache = mgr.formula_cache
     u = cache.get(f.text)
@@ -114,7 +112,7 @@ def build_game(spec: GR1Spec | CheckedSpec, backend: str | None = None, *,
     mgr = get_manager(spec_variables(spec), backend, fresh=fresh_manager, reordering=reordering)
     f = checked.formulas
 
-    def conj(section: str):
+    def conj(section: str) -> BDDNode:
         u = mgr.true
         for g in f[section]:
             u = u & formula_bdd(mgr, g)

@@ -7,13 +7,41 @@ atomic file write), under the name ``dcg synth`` imports it by.
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
+from typing import NotRequired, TypedDict
 
 from dcg.world import atomic_write_text as write_atomic
 
-__all__ = ["dumps_strategy", "write_atomic"]
+__all__ = ["CounterNode", "ExplicitStrategy", "StrategyNode", "dumps_strategy", "write_atomic"]
 
 
-def dumps_strategy(strategy: dict) -> str:
+class StrategyNode(TypedDict):
+    """A node of an explicit strategy: its goal counter, its position's bits and its successors."""
+
+    rank: int
+    state: list[int]
+    trans: list[int]
+
+
+class CounterNode(StrategyNode):
+    """A node of an explicit counterstrategy: ``rank`` is the assumption the environment pursues,
+    ``goal`` the system goal it blocks and ``layer`` the position's layer of ``mu Z``."""
+
+    goal: int
+    layer: int
+
+
+class ExplicitStrategy(TypedDict):
+    """slugs' ``--explicitStrategy --jsonOutput`` document (``counterstrategy`` only in one)."""
+
+    version: int
+    slugs: str
+    counterstrategy: NotRequired[bool]
+    variables: list[str]
+    nodes: Mapping[str, StrategyNode]
+
+
+def dumps_strategy(strategy: ExplicitStrategy) -> str:
     """The explicit strategy as text laid out like slugs' ``--jsonOutput``.
 
     (``json.loads`` of the result gives back ``strategy``.)

@@ -23,19 +23,23 @@ the same choice, with no BDD operation at extraction time
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
-from typing import Any
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from typing import TYPE_CHECKING
 
+from .bdd import BDDNode, Manager
 from .errors import SynthesisError
 from .fixpoint import GR1Solution, winning_initial_positions
 from .game import Game
 
+if TYPE_CHECKING:    # io_json reads dcg.world: not imported for a type alone
+    from .io_json import ExplicitStrategy, StrategyNode
 
-def positional_strategies(game: Game, solution: GR1Solution) -> list:
+
+def positional_strategies(game: Game, solution: GR1Solution) -> list[BDDNode]:
     """``S_j`` for every goal of the goal counter (module docstring), *without* the
     common factor ``rho_s``: the strategy relation of goal ``j`` is ``rho_s /\\ S_j``."""
     mgr = game.mgr
-    result = []
+    result: list[BDDNode] = []
     for j in range(len(solution.goals)):
         covered = mgr.false
         strategy = mgr.false
@@ -51,7 +55,7 @@ def positional_strategies(game: Game, solution: GR1Solution) -> list:
     return result
 
 
-def determinize(mgr, u, variables) -> dict[str, bool]:
+def determinize(mgr: Manager, u: BDDNode, variables: Sequence[str]) -> dict[str, bool]:
     """One assignment of ``variables`` in ``u``, preferring FALSE in order (slugs' ``determinize``)."""
     false = mgr.false
     values: dict[str, bool] = {}
@@ -66,15 +70,15 @@ def determinize(mgr, u, variables) -> dict[str, bool]:
     return values
 
 
-def enumerate_assignments(mgr, u, variables) -> Iterator[dict[str, bool]]:
+def enumerate_assignments(mgr: Manager, u: BDDNode, variables: Sequence[str]) -> Iterator[dict[str, bool]]:
     """All assignments of ``variables`` in ``u`` (``u`` must depend on no others), in slugs' order."""
     while u != mgr.false:
         values = determinize(mgr, u, variables)
         yield values
-        u = u & ~mgr.bdd.cube(values)
+        u = u & ~mgr.cube(values)
 
 
-def next_goal(mgr, goals: list, goal: int, transition: dict[str, bool]) -> int:
+def next_goal(mgr: Manager, goals: Sequence[BDDNode], goal: int, transition: dict[str, bool]) -> int:
     """Advance the goal counter past all goals satisfied by ``transition``."""
     n = len(goals)
     nxt = goal
@@ -101,11 +105,11 @@ class SymbolicStrategy:
         self.robotics_init = robotics_init
         #: Per goal, the strategy entries ``(cases, targets)`` in slugs' order; the moves
         #: of an entry are ``rho_s /\\ targets``.
-        self.entries: list[list[tuple]] = [[] for _ in solution.goals]
+        self.entries: list[list[tuple[BDDNode, BDDNode]]] = [[] for _ in solution.goals]
         for entry in solution.entries:
             self.entries[entry.goal].append((entry.moves_available(game), entry.targets))
         self._solution = solution
-        self._relations: list | None = None
+        self._relations: list[BDDNode] | None = None
         self.initial = winning_initial_positions(game, solution.winning, robotics_init)
         self._state: dict[str, bool] | None = None
         self._goal = 0
@@ -134,16 +138,12 @@ class SymbolicStrategy:
 
     def reset(self, inputs: Mapping[str, bool]) -> dict[str, bool]:
         """Initial outputs for initial ``inputs`` (a position of ``W /\\ theta_e /\\ theta_s``)."""
-        mgr = self.mgr
         x = self._values(inputs, primed=False)
-        if mgr.restrict(self.game.env_init, x) == mgr.false:
-            raise SynthesisError(f"initial inputs {format_values(x)} violate the environment "
-                                 f"initial condition [ENV_INIT]")
-        u = mgr.restrict(self.initial, x)
-        if u == mgr.false:
-            raise SynthesisError(f"no winning initial outputs satisfy [SYS_INIT] for initial "
-                                 f"inputs {format_values(x)}")
-        y = determinize(mgr, u, self.outputs)
+        self._restrict_or_refuse(self.game.env_init, x, lambda: f"initial inputs {format_values(x)} violate "
+                                 "the environment initial condition [ENV_INIT]")
+        u = self._restrict_or_refuse(self.initial, x, lambda: "no winning initial outputs satisfy [SYS_INIT] "
+                                     f"for initial inputs {format_values(x)}")
+        y = determinize(self.mgr, u, self.outputs)
         self._state = {**x, **y}
         self._goal = 0
         return dict(y)
@@ -152,15 +152,14 @@ class SymbolicStrategy:
         """Next outputs for next ``inputs``; advances the position and the goal counter."""
         if self._state is None:
             raise SynthesisError("step() before reset(): call reset(initial_inputs) first")
-        mgr = self.mgr
+        mgr, state = self.mgr, self._state
         xp = self._values(inputs, primed=True)
-        here = {**self._state, **xp}
-        if mgr.restrict(self.game.env_trans, here) == mgr.false:
-            raise SynthesisError(f"inputs {format_values(inputs)} violate the environment safety "
-                                 f"assumption [ENV_TRANS] from {format_values(self._state)}")
+        here = {**state, **xp}
+        self._restrict_or_refuse(self.game.env_trans, here, lambda: f"inputs {format_values(inputs)} violate "
+                                 f"the environment safety assumption [ENV_TRANS] from {format_values(state)}")
         u = self._outputs_allowed(self._goal, here)
         if u == mgr.false:
-            raise SynthesisError(f"the strategy has no move from {format_values(self._state)} on inputs "
+            raise SynthesisError(f"the strategy has no move from {format_values(state)} on inputs "
                                  f"{format_values(inputs)} (position not winning?)")
         yp = determinize(mgr, u, self.game.yp)
         transition = {**here, **yp}
@@ -170,7 +169,15 @@ class SymbolicStrategy:
         return outputs
 
     # -- helpers ------------------------------------------------------------
-    def _outputs_allowed(self, goal: int, here: dict[str, bool]):
+    def _restrict_or_refuse(self, u: BDDNode, values: dict[str, bool], refusal: Callable[[], str]) -> BDDNode:
+        """``u`` restricted to ``values``; a :class:`SynthesisError` saying ``refusal()`` when that
+        leaves nothing (the message is built only then: :meth:`step` runs every control cycle)."""
+        restricted = self.mgr.restrict(u, values)
+        if restricted == self.mgr.false:
+            raise SynthesisError(refusal())
+        return restricted
+
+    def _outputs_allowed(self, goal: int, here: dict[str, bool]) -> BDDNode:
         """Next outputs (BDD over ``y'``) of the first entry of ``goal`` covering ``here``
         (a full assignment of ``x y x'``)."""
         mgr = self.mgr
@@ -179,7 +186,7 @@ class SymbolicStrategy:
                 return mgr.restrict(targets, here) & mgr.restrict(self.game.sys_trans, here)
         return mgr.false
 
-    def moves_from(self, goal: int, state: Mapping[str, bool]):
+    def moves_from(self, goal: int, state: Mapping[str, bool]) -> BDDNode:
         """The strategy's transitions from ``state`` (BDD over ``x' y'``), for every next input."""
         mgr = self.mgr
         here = {v: bool(state[v]) for v in self.inputs + self.outputs}
@@ -194,7 +201,7 @@ class SymbolicStrategy:
         return moves & mgr.restrict(self.game.sys_trans, here)
 
     @property
-    def strategies(self) -> list:
+    def strategies(self) -> list[BDDNode]:
         """``S_j`` per goal as single BDDs (built on first use; the relation is ``rho_s /\\ S_j``)."""
         if self._relations is None:
             self._relations = positional_strategies(self.game, self._solution)
@@ -210,13 +217,13 @@ class SymbolicStrategy:
         self._state = {v: bool(state[v]) for v in self.inputs + self.outputs}
         self._goal = goal
 
-    def moves(self, state: Mapping[str, bool], goal: int, inputs: Mapping[str, bool]):
+    def moves(self, state: Mapping[str, bool], goal: int, inputs: Mapping[str, bool]) -> BDDNode:
         """The BDD (over ``y'``) of the outputs the strategy allows here."""
         assignment = {v: bool(state[v]) for v in self.inputs + self.outputs}
         assignment.update({v + "'": bool(b) for v, b in inputs.items()})
         return self._outputs_allowed(goal, assignment)
 
-    def explicit(self) -> dict:
+    def explicit(self) -> ExplicitStrategy:
         """The explicit-state strategy in slugs' JSON format (:func:`explicit_strategy`)."""
         return explicit_strategy(self)
 
@@ -234,14 +241,14 @@ class _StaticCopy:
     """
 
     def __init__(self, strategy: SymbolicStrategy):
-        from dd._copy import copy_bdd
-
         from .bdd import get_manager
         game = strategy.game
         self.mgr = get_manager(game.mgr.variables, game.mgr.backend, fresh=True, reordering=False,
                                group_pairs=False)
-        cache: dict = {}
-        cp = lambda u: copy_bdd(u, self.mgr.bdd, cache)  # noqa: E731
+        cache: dict[int, BDDNode] = {}
+
+        def cp(u: BDDNode) -> BDDNode:
+            return game.mgr.copy_to(u, self.mgr, cache)
         self.env_trans = cp(game.env_trans)
         self.sys_trans = cp(game.sys_trans)
         self.goals = [cp(g) for g in strategy.goals]
@@ -250,7 +257,7 @@ class _StaticCopy:
         self.xp = game.xp
         self.yp = game.yp
 
-    def moves_from(self, goal: int, here: dict[str, bool]):
+    def moves_from(self, goal: int, here: dict[str, bool]) -> BDDNode:
         """As :meth:`SymbolicStrategy.moves_from`, intersected with ``rho_e``."""
         mgr = self.mgr
         false = mgr.false
@@ -264,32 +271,27 @@ class _StaticCopy:
             covered = covered | new
         return moves & mgr.restrict(self.sys_trans, here) & mgr.restrict(self.env_trans, here)
 
-    def successors(self, moves) -> list[tuple[tuple[bool, ...], tuple[bool, ...]]]:
+    def successors(self, moves: BDDNode) -> list[tuple[tuple[bool, ...], tuple[bool, ...]]]:
         """``(x', y')`` per next input ``x'`` with a move, ``x'`` in lexicographic order
         (FALSE first), ``y'`` the least allowed outputs -- slugs' repeated ``determinize``."""
         false, true = self.mgr.false, self.mgr.true
         xp, yp = self.xp, self.yp
-        level_of = self.mgr.bdd.level_of_var
-        levels_x = [level_of(v) for v in xp]
-        out: list = []
+        levels_x = [self.mgr.level_of_var(v) for v in xp]
+        out: list[tuple[tuple[bool, ...], tuple[bool, ...]]] = []
 
-        def cofactors(u):
-            lo, hi = u.low, u.high
-            return (~lo, ~hi) if u.negated else (lo, hi)
-
-        def least_outputs(u) -> tuple[bool, ...]:
+        def least_outputs(u: BDDNode) -> tuple[bool, ...]:
             values = dict.fromkeys(yp, False)
             while u != true:
-                lo, hi = cofactors(u)
+                lo, hi = _cofactors(u)
                 if lo != false:
                     u = lo
                 else:
-                    values[u.var] = True
+                    values[_variable(u)] = True
                     u = hi
             return tuple(values[v] for v in yp)
 
         # depth-first over the next inputs, in their level order, low branch first
-        stack: list[tuple[Any, int, tuple[bool, ...]]] = [(moves, 0, ())]
+        stack: list[tuple[BDDNode, int, tuple[bool, ...]]] = [(moves, 0, ())]
         while stack:
             u, k, prefix = stack.pop()
             if u == false:
@@ -298,25 +300,39 @@ class _StaticCopy:
                 out.append((prefix, least_outputs(u)))
                 continue
             if u != true and u.level == levels_x[k]:
-                lo, hi = cofactors(u)
+                lo, hi = _cofactors(u)
             else:
                 lo = hi = u
             stack.append((hi, k + 1, prefix + (True,)))
             stack.append((lo, k + 1, prefix + (False,)))
         return out
 
-    def satisfied(self, u, values: dict[str, bool]) -> bool:
+    def satisfied(self, u: BDDNode, values: dict[str, bool]) -> bool:
         """``u`` under a total assignment (a walk down the BDD)."""
         true, false = self.mgr.true, self.mgr.false
         while u != true and u != false:
-            lo, hi = u.low, u.high
-            if u.negated:
-                lo, hi = ~lo, ~hi
-            u = hi if values[u.var] else lo
+            lo, hi = _cofactors(u)
+            u = hi if values[_variable(u)] else lo
         return u == true
 
 
-def explicit_strategy(strategy: SymbolicStrategy, max_nodes: int | None = None) -> dict:
+def _cofactors(u: BDDNode) -> tuple[BDDNode, BDDNode]:
+    """The (else, then) branches of a non-terminal node, its complement edge applied."""
+    lo, hi = u.low, u.high
+    if lo is None or hi is None:
+        raise AssertionError("a terminal BDD node has no branches")
+    return (~lo, ~hi) if u.negated else (lo, hi)
+
+
+def _variable(u: BDDNode) -> str:
+    """The variable a non-terminal node tests."""
+    var = u.var
+    if var is None:
+        raise AssertionError("a terminal BDD node tests no variable")
+    return var
+
+
+def explicit_strategy(strategy: SymbolicStrategy, max_nodes: int | None = None) -> ExplicitStrategy:
     """Enumerate the strategy as slugs' ``--explicitStrategy --jsonOutput`` does.
 
     Nodes are (position, goal) pairs; the initial nodes are all positions of
@@ -337,9 +353,9 @@ def explicit_strategy(strategy: SymbolicStrategy, max_nodes: int | None = None) 
         states.append(key[0])
         goals_of.append(0)
     n_goals = len(static.goals)
-    nodes: dict[str, dict] = {}
+    nodes: dict[str, StrategyNode] = {}
     # successors depend on the moves and the goals restricted to the position only
-    memo: dict[tuple, list[tuple[tuple[bool, ...], int]]] = {}
+    memo: dict[tuple[BDDNode, int, tuple[BDDNode, ...]], list[tuple[tuple[bool, ...], int]]] = {}
     num = 0
     while num < len(states):
         if max_nodes is not None and num >= max_nodes:

@@ -35,6 +35,7 @@ from __future__ import annotations
 import re
 from collections.abc import Set as AbstractSet
 from dataclasses import dataclass
+from typing import Literal, NoReturn, TypeAlias
 
 from .errors import SpecError
 from .spec import FORMULA_SECTIONS, HEADERS, GR1Spec, IntegerVariable, check_spec, read_sections
@@ -85,9 +86,52 @@ def tokenize(text: str, boolean_aps: set[str]) -> list[tuple[str, str]]:
     return res
 
 
-# Parse trees: ("and", [..]) ("or", [..]) ("xor", [..]) ("imp", a, b) ("iff", a, b)
-# ("not", a) ("next", a) ("var", name) ("const", bool) ("cmp", op, n1, n2)
-# Number trees: ("add", a, b) ("num", int) ("nvar", name)
+# Parse trees of formulas and of the numbers compared in them.
+
+@dataclass(frozen=True, slots=True)
+class _Binary:
+    kind: Literal["and", "or", "xor", "imp", "iff"]
+    left: _Tree
+    right: _Tree
+
+
+@dataclass(frozen=True, slots=True)
+class _Unary:
+    kind: Literal["not", "next"]
+    inner: _Tree
+
+
+@dataclass(frozen=True, slots=True)
+class _Name:
+    name: str                                  # a Boolean variable in a formula, an integer one in a number
+
+
+@dataclass(frozen=True, slots=True)
+class _Const:
+    value: bool
+
+
+@dataclass(frozen=True, slots=True)
+class _Compare:
+    op: str                                    # = != < <= > >=
+    left: _Number
+    right: _Number
+
+
+@dataclass(frozen=True, slots=True)
+class _Add:
+    left: _Number
+    right: _Number
+
+
+@dataclass(frozen=True, slots=True)
+class _Numeral:
+    value: int
+
+
+_Tree: TypeAlias = _Binary | _Unary | _Name | _Const | _Compare
+_Number: TypeAlias = _Add | _Numeral | _Name
+
 
 class _Parser:
     def __init__(self, tokens: list[tuple[str, str]], integers: AbstractSet[str] = frozenset()):
@@ -116,48 +160,48 @@ class _Parser:
         self.i += len(chars)
         return True
 
-    def fail(self, what: str) -> None:
+    def fail(self, what: str) -> NoReturn:
         tok = self.peek()
         found = "end of line" if tok is None else repr(tok[1])
         raise _ParseError(f"expected {what}, found {found}")
 
-    def parse(self):
+    def parse(self) -> _Tree:
         tree = self.biimplication()
         if self.peek() is not None:
             self.fail("an operator or end of line")
         return tree
 
-    def biimplication(self):
+    def biimplication(self) -> _Tree:
         left = self.implication()
         while self.sym("<", "-", "-", ">") or self.sym("<", "-", ">"):
-            left = ("iff", left, self.implication())
+            left = _Binary("iff", left, self.implication())
         return left
 
-    def implication(self):
+    def implication(self) -> _Tree:
         left = self.xor()
         while self.sym("-", "-", ">") or self.sym("-", ">"):
-            left = ("imp", left, self.xor())
+            left = _Binary("imp", left, self.xor())
         return left
 
-    def xor(self):
+    def xor(self) -> _Tree:
         left = self.disjunction()
         while self.sym("^"):
-            left = ("xor", left, self.disjunction())
+            left = _Binary("xor", left, self.disjunction())
         return left
 
-    def disjunction(self):
+    def disjunction(self) -> _Tree:
         left = self.conjunction()
         while self.sym("|", "|") or self.sym("|") or self.sym("\\", "/"):
-            left = ("or", left, self.conjunction())
+            left = _Binary("or", left, self.conjunction())
         return left
 
-    def conjunction(self):
+    def conjunction(self) -> _Tree:
         left = self.unary()
         while self.sym("&", "&") or self.sym("&") or self.sym("/", "\\"):
-            left = ("and", left, self.unary())
+            left = _Binary("and", left, self.unary())
         return left
 
-    def unary(self):
+    def unary(self) -> _Tree:
         tok = self.peek()
         if tok is not None:
             if tok in (("sym", "!"), ("sym", "~")) and self.peek(1) != ("sym", "="):
@@ -165,31 +209,31 @@ class _Parser:
                 self.deeper()
                 inner = self.unary()
                 self.depth -= 1
-                return ("not", inner)
+                return _Unary("not", inner)
             if tok in (("kw", "X"), ("kw", "next")):
                 self.i += 1
                 self.deeper()
                 inner = self.unary()
                 self.depth -= 1
-                return ("next", inner)
+                return _Unary("next", inner)
             if tok[0] == "kw" and tok[1] in ("F", "G", "U", "W"):
                 raise _ParseError(f"temporal operator {tok[1]!r} is not supported in GR(1) "
                                   f"formulas (sections already mean [] / []<>)")
         return self.atom()
 
-    def atom(self):
+    def atom(self) -> _Tree:
         tok = self.peek()
         if tok is None:
             self.fail("a formula")
         if tok == ("kw", "TRUE"):
             self.i += 1
-            return ("const", True)
+            return _Const(True)
         if tok == ("kw", "FALSE"):
             self.i += 1
-            return ("const", False)
+            return _Const(False)
         if tok[0] == "boolID":
             self.i += 1
-            return ("var", tok[1])
+            return _Name(tok[1])
         if tok[0] == "numID" and tok[1].rstrip("'") not in self.integers:
             raise _ParseError(f"unknown variable {tok[1]}: not declared in [INPUT] or [OUTPUT]")
         if tok in (("sym", "("), ("sym", "[")) or tok[0] in ("numID", "numeral"):
@@ -213,19 +257,19 @@ class _Parser:
     _CMP = ((("!", "="), "!="), (("<", "="), "<="), ((">", "="), ">="),
             (("=",), "="), (("<",), "<"), ((">",), ">"))
 
-    def calculation(self):
+    def calculation(self) -> _Compare:
         left = self.number()
         for chars, op in self._CMP:
             if op == "<" and self.peek(1) == ("sym", "-"):
                 continue  # '<->' is a bi-implication
             if self.sym(*chars):
-                return ("cmp", op, left, self.number())
+                return _Compare(op, left, self.number())
         self.fail("a comparison operator (= != < <= > >=)")
 
-    def number(self):
+    def number(self) -> _Number:
         left = self.atomic_number()
         if self.sym("+"):
-            return ("add", left, self.number())
+            return _Add(left, self.number())
         if self.peek() == ("sym", "-") and self.peek(1) != ("sym", ">") and self.peek(1) != ("sym", "-"):
             raise _ParseError("subtraction is not supported (as in slugs); move the term to the "
                               "other side of the comparison")
@@ -233,16 +277,16 @@ class _Parser:
             raise _ParseError("multiplication is not supported")
         return left
 
-    def atomic_number(self):
+    def atomic_number(self) -> _Number:
         tok = self.peek()
         if tok is None:
             self.fail("a number")
         if tok[0] == "numeral":
             self.i += 1
-            return ("num", int(tok[1]))
+            return _Numeral(int(tok[1]))
         if tok[0] == "numID":
             self.i += 1
-            return ("nvar", tok[1])
+            return _Name(tok[1])
         if tok == ("sym", "("):
             self.i += 1
             self.deeper()
@@ -260,71 +304,69 @@ class _Compiler:
 
     integers: dict[str, IntegerVariable]
 
-    def formula(self, tree, primed: bool) -> list[str]:
-        kind = tree[0]
-        if kind in ("and", "or", "xor"):
+    def formula(self, tree: _Tree, primed: bool) -> list[str]:
+        if isinstance(tree, _Binary):
+            kind = tree.kind
+            if kind == "iff":
+                b1 = self.formula(tree.left, primed)
+                b2 = self.formula(tree.right, primed)
+                if 2 * (len(b1) + len(b2)) > MAX_FORMULA_TOKENS:
+                    raise _ParseError(f"the formula's prefix form would have more than {MAX_FORMULA_TOKENS:,} "
+                                      "tokens (every <-> writes both sides twice); split it into several lines")
+                return ["|", "&", "!"] + b1 + ["!"] + b2 + ["&"] + b1 + b2
+            if kind == "imp":
+                return ["|", "!"] + self.formula(tree.left, primed) + self.formula(tree.right, primed)
             op = {"and": "&", "or": "|", "xor": "^"}[kind]
-            parts = list(self._flatten(tree, kind))
+            parts = self._flatten(tree, kind)
             ret = self.formula(parts[0], primed)
             for a in parts[1:]:
                 ret = [op] + ret + self.formula(a, primed)
             return ret
-        if kind == "iff":
-            b1 = self.formula(tree[1], primed)
-            b2 = self.formula(tree[2], primed)
-            if 2 * (len(b1) + len(b2)) > MAX_FORMULA_TOKENS:
-                raise _ParseError(f"the formula's prefix form would have more than {MAX_FORMULA_TOKENS:,} "
-                                  "tokens (every <-> writes both sides twice); split it into several lines")
-            return ["|", "&", "!"] + b1 + ["!"] + b2 + ["&"] + b1 + b2
-        if kind == "imp":
-            return ["|", "!"] + self.formula(tree[1], primed) + self.formula(tree[2], primed)
-        if kind == "not":
-            return ["!"] + self.formula(tree[1], primed)
-        if kind == "next":
+        if isinstance(tree, _Unary):
+            if tree.kind == "not":
+                return ["!"] + self.formula(tree.inner, primed)
             if primed:
                 raise _ParseError("nested next operators are not allowed")
-            return self.formula(tree[1], True)
-        if kind == "var":
-            name = tree[1]
+            return self.formula(tree.inner, True)
+        if isinstance(tree, _Name):
+            name = tree.name
             if primed:
                 if name.endswith("'"):
                     raise _ParseError(f"variable {name} is both primed and in the scope of a next operator")
                 name += "'"
             return [name]
-        if kind == "const":
-            return ["1" if tree[1] else "0"]
-        if kind == "cmp":
-            return self.calculation(tree, primed)
-        raise AssertionError(kind)
+        if isinstance(tree, _Const):
+            return ["1" if tree.value else "0"]
+        return self.calculation(tree, primed)
 
     @staticmethod
-    def _flatten(tree, kind):
-        stack = [tree]
-        out = []
+    def _flatten(tree: _Binary, kind: str) -> list[_Tree]:
+        """The operands of a chain of ``kind`` operators, left to right."""
+        stack: list[_Tree] = [tree]
+        out: list[_Tree] = []
         while stack:
             t = stack.pop()
-            if t[0] == kind:
-                stack.extend(reversed(t[1:]))
+            if isinstance(t, _Binary) and t.kind == kind:
+                stack.extend((t.right, t.left))
             else:
                 out.append(t)
         return out
 
-    def _with_minimum(self, tree):
-        if tree[0] == "nvar":
-            name = tree[1][:-1] if tree[1].endswith("'") else tree[1]
+    def _with_minimum(self, tree: _Number) -> _Number:
+        if isinstance(tree, _Name):
+            name = tree.name[:-1] if tree.name.endswith("'") else tree.name
             iv = self.integers.get(name)
             if iv is None:
-                raise _ParseError(f"unknown variable {tree[1]}")
-            return tree if iv.minimum == 0 else ("add", tree, ("num", iv.minimum))
-        if tree[0] == "add":
-            return ("add", self._with_minimum(tree[1]), self._with_minimum(tree[2]))
+                raise _ParseError(f"unknown variable {tree.name}")
+            return tree if iv.minimum == 0 else _Add(tree, _Numeral(iv.minimum))
+        if isinstance(tree, _Add):
+            return _Add(self._with_minimum(tree.left), self._with_minimum(tree.right))
         return tree
 
-    def _number(self, tree, mem: list[list[str]], primed: bool) -> list[str]:
-        kind = tree[0]
-        if kind == "add":
-            p1 = self._number(tree[1], mem, primed)
-            p2 = self._number(tree[2], mem, primed)
+    def _number(self, tree: _Number, mem: list[list[str]], primed: bool) -> list[str]:
+        if isinstance(tree, _Add):
+            p1 = self._number(tree.left, mem, primed)
+            p2 = self._number(tree.right, mem, primed)
             if not p1:
                 return p2
             if not p2:
@@ -342,27 +384,25 @@ class _Compiler:
                 mem.append(["^", p2[i], "?", str(len(mem) - 1)])
                 mem.append(["&", p2[i], "?", str(len(mem) - 2)])
             return ["? " + str(i * 2 + start) for i in range(len(p2))] + ["? " + str(len(mem) - 1)]
-        if kind == "num":
-            value = tree[1]
+        if isinstance(tree, _Numeral):
+            value = tree.value
             if value < 0:    # _balanced moves negative constants away; a loop on -1 otherwise
                 raise AssertionError(f"negative constant {value} reached the adder")
-            bits = []
+            bits: list[str] = []
             while value:
                 bits.append("1" if value % 2 else "0")
                 value //= 2
             return bits
-        if kind == "nvar":
-            name = tree[1]
-            local = name.endswith("'")
-            if local and primed:
-                raise _ParseError(f"variable {name} is used primed in the scope of a next operator")
-            base = name[:-1] if local else name
-            bits = list(self.integers[base].bits)
-            return [b + "'" for b in bits] if (local or primed) else bits
-        raise AssertionError(kind)
+        name = tree.name
+        local = name.endswith("'")
+        if local and primed:
+            raise _ParseError(f"variable {name} is used primed in the scope of a next operator")
+        base = name[:-1] if local else name
+        variable_bits = list(self.integers[base].bits)
+        return [b + "'" for b in variable_bits] if (local or primed) else variable_bits
 
-    def calculation(self, tree, primed: bool) -> list[str]:
-        _, op, left, right = tree
+    def calculation(self, tree: _Compare, primed: bool) -> list[str]:
+        op, left, right = tree.op, tree.left, tree.right
         mem: list[list[str]] = []
         left, right = self._with_minimum(left), self._with_minimum(right)
         if _has_negative(left) or _has_negative(right):
@@ -400,44 +440,40 @@ class _Compiler:
         return ["$", str(len(mem))] + [tok for part in mem for tok in part]
 
 
-def _terms(tree) -> tuple[list, int]:
+def _terms(tree: _Number) -> tuple[list[_Number], int]:
     """A sum as (its non-constant terms, the sum of its constants)."""
-    terms, constant, stack = [], 0, [tree]
+    terms: list[_Number] = []
+    constant = 0
+    stack = [tree]
     while stack:
         t = stack.pop()
-        if t[0] == "add":
-            stack.extend((t[2], t[1]))
-        elif t[0] == "num":
-            constant += t[1]
+        if isinstance(t, _Add):
+            stack.extend((t.right, t.left))
+        elif isinstance(t, _Numeral):
+            constant += t.value
         else:
             terms.append(t)
     return terms, constant
 
 
-def _has_negative(tree) -> bool:
-    return any(t[0] == "num" and t[1] < 0 for t in _walk_number(tree))
+def _has_negative(tree: _Number) -> bool:
+    """Whether a numeral below zero is in the sum (a negative minimum added to a variable)."""
+    if isinstance(tree, _Add):
+        return _has_negative(tree.left) or _has_negative(tree.right)
+    return isinstance(tree, _Numeral) and tree.value < 0
 
 
-def _walk_number(tree):
-    stack = [tree]
-    while stack:
-        t = stack.pop()
-        yield t
-        if t[0] == "add":
-            stack.extend((t[1], t[2]))
-
-
-def _balanced(left, right):
+def _balanced(left: _Number, right: _Number) -> tuple[_Number, _Number]:
     """Both sides of a comparison with their constants moved so that none is negative
     (subtracting the smaller constant from both sides keeps every comparison's truth)."""
     (lt, lc), (rt, rc) = _terms(left), _terms(right)
     shift = min(lc, rc)
 
-    def build(terms: list, constant: int):
-        parts = terms + ([("num", constant)] if constant or not terms else [])
+    def build(terms: list[_Number], constant: int) -> _Number:
+        parts = terms + ([_Numeral(constant)] if constant or not terms else [])
         tree = parts[-1]
         for p in reversed(parts[:-1]):
-            tree = ("add", p, tree)
+            tree = _Add(p, tree)
         return tree
 
     return build(lt, lc - shift), build(rt, rc - shift)

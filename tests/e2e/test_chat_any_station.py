@@ -114,3 +114,33 @@ def test_world_show_plots_the_derived_station(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "pipeline.cli", "world", "show", str(bad), "--plot",
                            str(tmp_path / "bad.png")], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert proc.returncode == 2 and "esprit and ihab cannot be flown" in proc.stderr
+
+
+def test_get_fetches_an_object_from_another_module(corpus_model, tmp_path):
+    [r] = _chat(corpus_model, US_SEGMENT, ["get the drill"], tmp_path)
+    assert r["symbols"] == ["action(pickup,drill)"] and r["reply_kind"] == "plan"
+    assert r["success"] is True and r["path"] == ["leonardo", "unity", "tranquility", "cupola"]
+    assert "picked up the drill" in r["reply"]
+
+
+def test_an_unreachable_fetch_is_explained_and_a_declaration_repairs_it(corpus_model, tmp_path):
+    """The camera is in the airlock, which no known hatch reaches: the robot says why and asks
+    about the missing connection; declaring it plans, flies and picks the camera up, and the
+    saved world keeps both the connection and where the camera is now."""
+    saved = tmp_path / "after.yaml"
+    ask, declared = _chat(corpus_model, GATEWAY, ["get the camera", "the airlock is connected to the ihab"],
+                          tmp_path, "--save-world", str(saved))
+    assert ask["symbols"] == ["action(pickup,camera)"]
+    assert ask["reply_kind"] == "question" and ask["realizable"] is False and ask["success"] is None
+    assert ask["path"] == []
+    assert "I cannot pick up the camera: it is in Airlock" in ask["reply"]
+    assert "no connection into Airlock from the capsules I can reach (Esprit, Halo, Ihab)" in ask["reply"]
+    assert ask["question"] == "Is Ihab connected to Airlock?"
+    assert declared["symbols"] == ["connected(airlock,ihab)"]
+    assert declared["success"] is True, declared["reply"]
+    assert declared["path"] == ["esprit", "halo", "ihab", "airlock"]
+    assert "picked up the camera" in declared["reply"]
+    from dcg.world import load_world
+    after = load_world(saved)
+    assert after["camera"].inside == "astrobee" and after["astrobee"].inside == "airlock"
+    assert after.is_connected("airlock", "ihab")

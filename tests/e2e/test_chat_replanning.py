@@ -12,40 +12,17 @@ from pathlib import Path
 
 import yaml
 
+from ring_station import ring_world
+
 ROOT = Path(__file__).resolve().parents[2]
 
-CAPSULES = """
-objects:
-  - {id: leonardo, type: capsule, names: [leonardo], position: [0.0, 0.0, 0.0]}
-  - {id: unity, type: capsule, names: [unity, node one], position: [7.0, 0.0, 0.0]}
-  - {id: tranquility, type: capsule, names: [tranquility, node three], position: [7.0, 7.0, 0.0]}
-  - {id: destiny, type: capsule, names: [destiny, us lab], position: [0.0, 7.0, 0.0]}
-  - {id: astrobee, type: robot, names: [astrobee, robot], in: leonardo}
-"""
-
-#: A ring: leonardo - unity - tranquility - destiny - leonardo.
-RING = "name: ring\nrobot: astrobee\n" + CAPSULES + """connections:
-  - [leonardo, unity]
-  - [unity, tranquility]
-  - [tranquility, destiny]
-  - [destiny, leonardo]
-"""
-#: The ring as it truly is: the hatch between Leonardo and Unity (the short way) is closed.
-RING_TRUTH = "name: ring_truth\nrobot: astrobee\n" + CAPSULES + """connections:
-  - [unity, tranquility]
-  - [tranquility, destiny]
-  - [destiny, leonardo]
-"""
+#: The ring (leonardo - unity - tranquility - destiny - leonardo) and, as it truly is, with the hatch
+#: between Leonardo and Unity (the short way) closed.
+RING = ring_world("ring")
+RING_TRUTH = ring_world("ring_truth", closed=[("leonardo", "unity")])
 #: A line: leonardo - unity - tranquility - destiny; in truth Unity - Tranquility is closed.
-LINE = "name: line\nrobot: astrobee\n" + CAPSULES + """connections:
-  - [leonardo, unity]
-  - [unity, tranquility]
-  - [tranquility, destiny]
-"""
-LINE_TRUTH = "name: line_truth\nrobot: astrobee\n" + CAPSULES + """connections:
-  - [leonardo, unity]
-  - [tranquility, destiny]
-"""
+LINE = ring_world("line", closed=[("destiny", "leonardo")])
+LINE_TRUTH = ring_world("line_truth", closed=[("destiny", "leonardo"), ("unity", "tranquility")])
 
 
 def _chat(model, belief, truth, lines, tmp_path, *extra):

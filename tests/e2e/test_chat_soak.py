@@ -94,9 +94,12 @@ def _soak(model_dir, tmp_path, n: int, limit_mb: float) -> dict:
     return {"kinds": kinds, "growth_mb": growth}
 
 
-# Slow, and an open finding: alone (fresh process) the traced peak grows 7.8 MB from turn 100 to
-# turn 300; inside the whole default suite (same process, after other tests) it grew 127-141 MB once
-# the corpus grew to 4,233 examples (RSS 1.33 -> 1.43 GB), not yet explained. Run it with -m slow.
+# Slow (minutes): run it with -m slow. Inside the suite (after other tests) the traced peak once grew
+# 127-141 MB from turn 100 to turn 300 while alone it grew 7.8 MB: garbage in reference cycles (each
+# dropped symbol space with its feature tables, about 15 MB, and each mission's plot, about 0.7 MB)
+# that only a full collection frees, rare in a process holding a suite's objects. The cycles are gone
+# (features.tables.SpaceTables refers to its space weakly; pipeline.sim.output frees a plot's
+# figure as it ends): alone and after 59 other tests the peak now grows 0.0 MB.
 @pytest.mark.slow
 def test_a_300_turn_session_keeps_going_and_does_not_grow(corpus_model, tmp_path):
     # The 2,000-turn limit (20 MB over 1,900 turns) scaled to 200 turns is 2.1 MB, below how much one
@@ -108,3 +111,44 @@ def test_a_300_turn_session_keeps_going_and_does_not_grow(corpus_model, tmp_path
 @pytest.mark.slow
 def test_a_2000_turn_session_keeps_going_and_does_not_grow(corpus_model, tmp_path):
     _soak(corpus_model, tmp_path, 2000, 20)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="reads the peak RSS from /proc (Linux)")
+def test_a_2000_turn_piped_dcg_chat_gives_one_reply_per_line_and_its_peak_rss_stays(corpus_model, tmp_path):
+    """The issue's own form: 2,000 mixed lines piped into ``dcg chat --json`` as a user would; the
+    process's peak RSS (VmHWM) after turn 100 and at the end differ by at most 20 MB."""
+    import json
+    import subprocess
+    import sys
+    import time
+
+    lines = soak_lines(resolve_world("iss"), 2000)
+    (tmp_path / "in.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    out_path = tmp_path / "out.jsonl"
+    with open(tmp_path / "in.txt", "rb") as stdin, open(out_path, "wb") as stdout:
+        proc = subprocess.Popen([sys.executable, "-m", "pipeline.cli", "chat", "--model", str(corpus_model),
+                                 "--world", "iss", "--json", "--run-dir", str(tmp_path / "run")],
+                                stdin=stdin, stdout=stdout, stderr=subprocess.PIPE)
+
+        def peak_kb() -> int:
+            with open(f"/proc/{proc.pid}/status", encoding="ascii") as f:
+                return next(int(line.split()[1]) for line in f if line.startswith("VmHWM"))
+
+        at_100 = last = 0
+        while proc.poll() is None:
+            try:
+                n = out_path.read_bytes().count(b"\n")
+                last = peak_kb()
+            except (OSError, StopIteration):      # the process ended between the two reads
+                break
+            if not at_100 and n >= 100:
+                at_100 = last
+            time.sleep(0.5)
+        _out, err = proc.communicate(timeout=600)
+    assert proc.returncode == 0, err.decode(errors="replace")[-2000:]
+    replies = [json.loads(line) for line in out_path.read_text(encoding="utf-8").splitlines()]
+    assert [r["utterance"] for r in replies] == lines                 # exactly one reply per line, in order
+    assert not any(r["reply_kind"] == "error" for r in replies)
+    assert sum(1 for r in replies if r.get("success")) > 100           # it really flew
+    assert at_100 and (last - at_100) / 1024 <= 20, f"peak RSS grew {(last - at_100) / 1024:.1f} MB"

@@ -3,7 +3,7 @@
 The controller and session are driven with real :class:`train.grounder.Grounding` objects whose
 roots hold task symbols (kind from the one policy, :func:`dcg.kinds.classify_root`), so these tests
 check the control side whatever a trained model grounds; the language side is tested in
-tests/language. Each flight is judged on the simulator's true path.
+tests/dcg/test_tasks.py. Each flight is judged on the simulator's true path.
 """
 
 from __future__ import annotations
@@ -20,24 +20,12 @@ from dcg.tree import Phrase
 from dcg.world import load_world, resolve_world
 from pipeline.control.monitor import TaskMonitor, judge_path
 from pipeline.control.session import Session, SimulationOptions
+from ring_station import ring_world
 from train.grounder import Grounding
 
 ROOT = Path(__file__).resolve().parents[2]
 
-RING = """name: ring
-robot: astrobee
-objects:
-  - {id: leonardo, type: capsule, names: [leonardo], position: [0.0, 0.0, 0.0]}
-  - {id: unity, type: capsule, names: [unity, node one], position: [7.0, 0.0, 0.0]}
-  - {id: tranquility, type: capsule, names: [tranquility, node three], position: [7.0, 7.0, 0.0]}
-  - {id: destiny, type: capsule, names: [destiny, us lab], position: [0.0, 7.0, 0.0]}
-  - {id: astrobee, type: robot, names: [astrobee, robot], in: leonardo}
-connections:
-  - [leonardo, unity]
-  - [unity, tranquility]
-  - [tranquility, destiny]
-  - [destiny, leonardo]
-"""
+RING = ring_world("ring")
 
 
 class SymbolGrounder:

@@ -18,6 +18,7 @@ from eval.lang2ltl import (PATTERNS, Alphabet, Atom, Lang2LTLError, Lasso, LTLSy
                            grounded_task, holds, implies, load_lang2ltl, neg, nxt, parse_prefix, rename,
                            score, shortest_witness, task_formula, task_meaning, task_neighbours, to_infix,
                            to_prefix, until)
+from robustness_helpers import assert_refused
 
 FIXTURE = Path(__file__).resolve().parents[1] / "fixtures" / "lang2ltl" / "sample.csv"
 a, b, c = Atom("a"), Atom("b"), Atom("c")
@@ -79,16 +80,10 @@ def test_csv_errors_name_the_line(tmp_path):
         "visit,['a'],,F a\n": r":2: empty utterance",
     }
     for body, msg in cases.items():
-        p = tmp_path / "bad.csv"
-        p.write_text(head + "visit,['a'],go to a,F a\n"[:0] + body)
-        with pytest.raises(Lang2LTLError, match=msg):
-            load_lang2ltl(p)
-    p = tmp_path / "nohead.csv"
-    p.write_text("pattern,props\nvisit,['a']\n")
-    with pytest.raises(Lang2LTLError, match=r":1: missing column"):
-        load_lang2ltl(p)
-    with pytest.raises(Lang2LTLError, match="no such Lang2LTL CSV"):
-        load_lang2ltl(tmp_path / "absent.csv")
+        assert_refused(load_lang2ltl, tmp_path / "bad.csv", head + body, Lang2LTLError, msg)
+    assert_refused(load_lang2ltl, tmp_path / "nohead.csv", "pattern,props\nvisit,['a']\n", Lang2LTLError,
+                   r":1: missing column")
+    assert_refused(load_lang2ltl, tmp_path / "absent.csv", None, Lang2LTLError, "no such Lang2LTL CSV")
 
 
 # --- semantics on hand-checked lassos ---------------------------------------------------------

@@ -14,16 +14,11 @@ phrase that is false in the world).
 from __future__ import annotations
 
 import json
-import sys
-from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-CORPUS = HERE.parent
-REPO = CORPUS.parent.parent
-sys.path.insert(0, str(REPO))
+from common import CORPUS, HERE  # first: puts this checkout on sys.path
 
 from dcg.symbols import parse_symbols, split_symbol_texts  # noqa: E402
-from dcg.world import resolve_world  # noqa: E402
+from dcg.world import atomic_write_text, resolve_world  # noqa: E402
 from dcg.corpora.synth import AnnotationError, annotate  # noqa: E402
 
 
@@ -71,8 +66,7 @@ def build(src: str, split: str, extra_tags: list[str]) -> int:
                      "tree": tree.to_string(), "tags": kind_tags(tree) + extra_tags})
     if errors:
         raise SystemExit("\n".join(errors))
-    (CORPUS / f"{split}.jsonl").write_text(
-        "".join(json.dumps(r, ensure_ascii=False) + "\n" for r in rows), encoding="utf-8")
+    atomic_write_text(CORPUS / f"{split}.jsonl", "".join(json.dumps(r, ensure_ascii=False) + "\n" for r in rows))
     return len(rows)
 
 

@@ -19,18 +19,13 @@ import json
 import random
 import sys
 from collections import Counter
-from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-CORPUS = HERE.parent
-REPO = CORPUS.parent.parent
-sys.path.insert(0, str(REPO))
+from common import CORPUS, HERE, dev_split  # first: puts this checkout on sys.path
 
-from dcg.space import CONTAINER_TYPES  # noqa: E402
 from dcg.symbols import parse_symbols  # noqa: E402
 from dcg.text import tokenize  # noqa: E402
-from dcg.world import resolve_world  # noqa: E402
-from dcg.corpora.synth import annotate, relation_holds  # noqa: E402
+from dcg.world import atomic_write_text, resolve_world  # noqa: E402
+from dcg.corpora.synth import annotate, descriptions  # noqa: E402
 
 SEED = 20261213
 DEV_FRACTION = 0.16
@@ -103,37 +98,6 @@ def capsule_forms(alias: str) -> list[str]:
 def say_capsule(world, cid, rng) -> str:
     alias = rng.choice(world[cid].all_names())
     return rng.choice(capsule_forms(alias))
-
-
-def unique_landmarks(world):
-    """Non-robot objects whose name picks them out uniquely (and capsules)."""
-    by_type: dict[str, list[str]] = {}
-    for o in world.objects:
-        if not o.is_capsule and o.id != world.robot:
-            by_type.setdefault(o.type, []).append(o.id)
-    return [ids[0] for ids in by_type.values() if len(ids) == 1] + list(world.capsule_ids)
-
-
-def descriptions(world, oid):
-    """(relation, landmark) pairs that pick out ``oid`` among the objects of its type."""
-    same = [o.id for o in world.objects if o.type == world[oid].type]
-    out = []
-    for lid in unique_landmarks(world):
-        if lid == oid:
-            continue
-        lm = world[lid]
-        for rel in REL_WORDS:
-            if rel == "inside":
-                if not (lm.is_capsule or lm.type in CONTAINER_TYPES):
-                    continue
-            elif lm.is_capsule:
-                continue
-            if rel == "near" and relation_holds(world, "inside", oid, lid):
-                continue   # "the camera near the bag" for a camera in the bag: true but odd
-            sel = {o for o in same if relation_holds(world, rel, o, lid)}
-            if sel == {oid}:
-                out.append((rel, lid))
-    return out
 
 
 def say_object(world, oid, rng, force_mod=False):
@@ -298,9 +262,7 @@ def main() -> None:
                 made += 1
             if made < count:
                 print(f"warning: {wname} {maker.__name__}: only {made}/{count}", file=sys.stderr)
-    rng.shuffle(rows)
-    n_dev = round(len(rows) * DEV_FRACTION)
-    dev, train = rows[:n_dev], rows[n_dev:]
+    dev, train = dev_split(rows, DEV_FRACTION, rng)
 
     def dump(split, items, prefix):
         lines = []
@@ -309,8 +271,8 @@ def main() -> None:
         return lines
 
     train_lines = paper_lines + dump("train", train, "train")
-    (CORPUS / "train.jsonl").write_text("\n".join(train_lines) + "\n", encoding="utf-8")
-    (CORPUS / "dev.jsonl").write_text("\n".join(dump("dev", dev, "dev")) + "\n", encoding="utf-8")
+    atomic_write_text(CORPUS / "train.jsonl", "\n".join(train_lines) + "\n")
+    atomic_write_text(CORPUS / "dev.jsonl", "\n".join(dump("dev", dev, "dev")) + "\n")
     print(f"train: {len(train_lines)} (14 paper + {len(train)} template), dev: {len(dev)}")
 
 

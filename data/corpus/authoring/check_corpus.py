@@ -26,15 +26,12 @@ from __future__ import annotations
 import json
 import sys
 from collections import Counter, defaultdict
-from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-CORPUS = HERE.parent
-REPO = CORPUS.parent.parent
-sys.path.insert(0, str(REPO))
+from common import CORPUS  # first: puts this checkout on sys.path
 
 from dcg.corpus import corpus_stats, validate_corpus  # noqa: E402
 from dcg.world import resolve_world  # noqa: E402
+from dcg.chunker import annotate_meaning  # noqa: E402
 from dcg.corpora.synth import annotate, relation_holds  # noqa: E402
 
 
@@ -92,15 +89,23 @@ def main() -> int:
         d = json.loads(train_lines[i])
         if d["id"] != f"paper-{i + 1:02d}" or d.get("tags") != ["paper"]:
             errors.append(f"train.jsonl line {i + 1} is not paper-{i + 1:02d}")
-    # 3. re-annotation
+    # 3. re-annotation: written examples by the chunker from their meaning (the root), the
+    #    others by the fragment's annotator (as tests/dcg/corpora/test_synth_corpus.py checks)
     for e in corpus:
-        t = annotate(e.utterance, e.world)
+        if "written" in e.tags:
+            t = annotate_meaning(e.utterance, e.world, tuple(e.tree.groundings or ()))
+        else:
+            t = annotate(e.utterance, e.world)
         if t.to_string() != e.tree.to_string():
             errors.append(f"{e.source}: {e.id}: tree differs from annotate():\n  file: "
                           f"{e.tree.to_string()}\n  annotate: {t.to_string()}")
     # 4. consistency
     table: dict[tuple, dict[tuple, str]] = defaultdict(dict)
+    # (written examples are bracketed in context by the chunker, where the same words may rightly
+    # ground differently: "above the laptop" is a region as a modifier and the laptop as a goal)
     for e in corpus:
+        if "written" in e.tags:
+            continue
         for p in e.tree.postorder():
             key = (p.label, tuple((w.pos, w.text) for w in p.words),
                    tuple(tuple(s.text for s in c.groundings) for c in p.phrases))
@@ -153,8 +158,11 @@ def main() -> int:
     if kt & nt:
         errors.append(f"novel object types also in known worlds: {kt & nt}")
     # 7. duplicates and vocabulary
-    keys = Counter((e.world.name, tuple(e.tree.tokens())) for e in corpus)
-    errors += [f"duplicate example {k}" for k, n in keys.items() if n > 1]
+    # the same words in the same world in two splits would leak a held-out example into training
+    splits: dict[tuple, set[str]] = defaultdict(set)
+    for e in corpus:
+        splits[(e.world.name, tuple(e.tree.tokens()))].add(e.split)
+    errors += [f"example in several splits {k}: {sorted(v)}" for k, v in splits.items() if len(v) > 1]
     train_words = Counter(w for e in corpus.split("train") for w in e.tree.tokens())
     report = {}
     for split in corpus.splits:

@@ -8,15 +8,13 @@ build_written.py:
     .venv/bin/python data/corpus/authoring/write_tasks.py data/corpus/authoring/written/tasks.jsonl
 """
 import json, random, sys
-from pathlib import Path
-REPO = Path(__file__).resolve().parents[3]
-sys.path.insert(0, str(REPO))
+from common import CORPUS, REPO  # first: puts this checkout on sys.path
 from dcg.world import resolve_world
 
 WORLDS = ["paper_full", "paper_partial", "jem_two_drills", "iss_columbus", "iss_uslab", "jem_stack",
           "node_hub", "station_partial", "train_tiangong", "train_mars_base"]
 rng = random.Random(17)
-W = {w: resolve_world(w, [REPO / "data" / "corpus" / "worlds", REPO / "configs" / "worlds"]) for w in WORLDS}
+W = {w: resolve_world(w, [CORPUS / "worlds", REPO / "configs" / "worlds"]) for w in WORLDS}
 ARTICLE = {"cupola", "jem", "us lab", "japanese experiment module", "japanese module", "european lab",
            "european laboratory", "american laboratory", "us laboratory", "hab", "habitat", "garage",
            "greenhouse", "workshop", "med bay", "medical bay", "rover garage", "machine shop", "grow room",

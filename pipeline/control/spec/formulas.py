@@ -113,22 +113,24 @@ def _flat(kind: str, fs: Iterable[Node]) -> list[Node]:
     return out
 
 
-def And(*fs: Node) -> Node:
-    items = [f for f in _flat("&", fs) if f != TRUE]
-    if any(f == FALSE for f in items):
-        return FALSE
+def _junction(kind: str, unit: Node, zero: Node, fs: Iterable[Node]) -> Node:
+    """``fs`` joined by ``kind`` (``&`` or ``|``), nested ones flattened: the operator's ``unit``
+    (TRUE for ``&``) left out, its ``zero`` (FALSE for ``&``) absorbing the rest, a single operand
+    returned as it is and none giving ``unit``."""
+    items = [f for f in _flat(kind, fs) if f != unit]
+    if any(f == zero for f in items):
+        return zero
     if not items:
-        return TRUE
-    return items[0] if len(items) == 1 else ("&", tuple(items))
+        return unit
+    return items[0] if len(items) == 1 else (kind, tuple(items))
+
+
+def And(*fs: Node) -> Node:
+    return _junction("&", TRUE, FALSE, fs)
 
 
 def Or(*fs: Node) -> Node:
-    items = [f for f in _flat("|", fs) if f != FALSE]
-    if any(f == TRUE for f in items):
-        return TRUE
-    if not items:
-        return FALSE
-    return items[0] if len(items) == 1 else ("|", tuple(items))
+    return _junction("|", FALSE, TRUE, fs)
 
 
 def Implies(a: Node, b: Node) -> Node:

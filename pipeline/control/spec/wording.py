@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+# list_phrase lives in dcg.text, where the task wording (dcg.tasks) uses it too
+from dcg.text import list_phrase as list_phrase
 from dcg.world import World
 
 _SMALL_WORDS = {"a", "an", "of", "the", "to", "in", "on", "at", "and", "or"}
@@ -47,11 +49,3 @@ def object_phrase(world: World, object_id: str) -> str:
     if object_id in world:
         return "the " + world[object_id].all_names()[0]
     return object_id
-
-
-def list_phrase(items: Sequence[str], conjunction: str = "and") -> str:
-    """``a, b and c``."""
-    items = list(items)
-    if len(items) <= 1:
-        return "".join(items)
-    return ", ".join(items[:-1]) + f" {conjunction} " + items[-1]

@@ -273,8 +273,11 @@ def test_a_signal_during_a_save_removes_its_temporary(tmp_path, sig, status):
     target = tmp_path / "model"
     target.mkdir()
     (target / "model.json").write_text("old")
+    # the child starts with SIGINT as a terminal gives it: a background job (`make test &`) inherits
+    # SIGINT ignored, which the handler rightly leaves alone
     script = f"""
-import os, sys, time
+import os, signal, sys, time
+signal.signal(signal.SIGINT, signal.default_int_handler)
 from dcg.world import atomic_directory
 from pipeline.commands import install_signal_handlers
 install_signal_handlers()

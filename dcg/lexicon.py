@@ -208,9 +208,16 @@ COMMAND_VERBS = _words(
 #: ("node *3*", "*i* hab", "*the* cupola").
 NOT_NAME_PARTS = frozenset({"CD", "PRP", "PRP$", "DT", "IN", "TO", "CC"})
 
-_NUMBER_LIST = "zero one two three four five six seven eight nine ten eleven twelve".split()
-_NUMBERS = frozenset(_NUMBER_LIST)
-_ORDINAL_LIST = "first second third fourth fifth sixth seventh eighth ninth tenth".split()
+#: Number words by value (``NUMBER_WORDS[2] == "two"``) and ordinal words by rank (``ORDINAL_WORDS[0]
+#: == "first"``), shared by the names here and the h2sl selection features.
+NUMBER_WORDS = tuple("zero one two three four five six seven eight nine ten eleven twelve".split())
+ORDINAL_WORDS = tuple("first second third fourth fifth sixth seventh eighth ninth tenth".split())
+_NUMBERS = frozenset(NUMBER_WORDS)
+
+
+def short_ordinal(n: int) -> str:
+    """``1`` -> "1st", ``2`` -> "2nd", ``4`` -> "4th" (ranks 1 to 10)."""
+    return f"{n}{ {1: 'st', 2: 'nd', 3: 'rd'}.get(n, 'th') }"
 
 
 def numbered_names(object_id: str, object_type: str) -> tuple[str, ...]:
@@ -218,14 +225,13 @@ def numbered_names(object_id: str, object_type: str) -> tuple[str, ...]:
     them (``drill_2`` of type ``drill``): "drill 2", "drill two", "drill number 2",
     "drill #2", "the second drill", "2nd drill". Empty for any other id."""
     base, sep, number = object_id.rpartition("_")
-    if not sep or base != object_type or not number.isdigit() or not 1 <= int(number) <= len(_ORDINAL_LIST):
+    if not sep or base != object_type or not number.isdigit() or not 1 <= int(number) <= len(ORDINAL_WORDS):
         return ()
     n = int(number)
     t = object_type.replace("_", " ")
-    word, ordinal = _NUMBER_LIST[n], _ORDINAL_LIST[n - 1]
-    short = f"{n}{ {1: 'st', 2: 'nd', 3: 'rd'}.get(n, 'th') }"
+    word, ordinal = NUMBER_WORDS[n], ORDINAL_WORDS[n - 1]
     return (f"{t} {n}", f"{t} {word}", f"{t} number {n}", f"{t} number {word}", f"{t} #{n}",
-            f"{ordinal} {t}", f"{short} {t}")
+            f"{ordinal} {t}", f"{short_ordinal(n)} {t}")
 
 
 @lru_cache(maxsize=65536)

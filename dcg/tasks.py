@@ -93,6 +93,13 @@ class Task:
     # VISITED: as above
     reactions: tuple[Reaction, ...] = ()
 
+    @property
+    def only_avoids(self) -> bool:
+        """Whether the task only says where not to go ("stay out of columbus"): plain avoidances,
+        no visit, patrol, reaction or until/after; the same as a negated navigation."""
+        return bool(self.avoid) and not (self.visits or self.patrol or self.reactions
+                                         or self.avoid_until or self.avoid_after)
+
     def capsules(self) -> set[str]:
         """Every capsule id the task names."""
         out = set(self.visits) | set(self.avoid)

@@ -72,9 +72,7 @@ def _stay_out(meaning: Symbol | Task | None) -> frozenset[str] | None:
     if isinstance(meaning, Symbol):
         return frozenset({str(meaning.args[1])}) if meaning.kind == "negated" and meaning.args[0] == "navigate" \
             else None
-    if isinstance(meaning, Task) and meaning.avoid and not (meaning.visits or meaning.avoid_until
-                                                             or meaning.avoid_after or meaning.patrol
-                                                             or meaning.reactions):
+    if isinstance(meaning, Task) and meaning.only_avoids:
         return frozenset(meaning.avoid)
     return None
 

@@ -36,6 +36,7 @@ import numpy as np
 
 from dcg.errors import DCGError
 from dcg.h2sl_space import OBSERVED_SPACE_KEY, object_colors
+from dcg.lexicon import NUMBER_WORDS, ORDINAL_WORDS, short_ordinal
 from dcg.space import SymbolSpace
 from dcg.world import World
 
@@ -61,13 +62,11 @@ DIRECTION_WORDS: dict[str, str] = {
     "near": "near", "close": "near", "closer": "near", "far": "far", "farther": "far",
     "further": "far", "behind": "back",
 }
-_ORDINALS = ("first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth", "ninth", "tenth")
-_CARDINALS = ("one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
 #: Ordinal words -> rank (-1: the last).
-ORDINALS: dict[str, int] = {w: i + 1 for i, w in enumerate(_ORDINALS)} | {"last": -1, "final": -1}
-ORDINALS |= {f"{i}{s}": i for i, s in ((1, "st"), (2, "nd"), (3, "rd"))} | {f"{i}th": i for i in range(4, 11)}
+ORDINALS: dict[str, int] = {w: i + 1 for i, w in enumerate(ORDINAL_WORDS)} | {"last": -1, "final": -1}
+ORDINALS |= {short_ordinal(i): i for i in range(1, 11)}
 #: Cardinal words -> number ("pair" and "both": two).
-CARDINALS: dict[str, int] = {w: i + 1 for i, w in enumerate(_CARDINALS)} | {"pair": 2, "both": 2, "couple": 2}
+CARDINALS: dict[str, int] = {w: i for i, w in enumerate(NUMBER_WORDS[1:11], 1)} | {"pair": 2, "both": 2, "couple": 2}
 
 #: Rank buckets the atoms tell apart: 1..MAX_RANK, and the last of the set.
 MAX_RANK = 4

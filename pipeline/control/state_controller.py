@@ -762,7 +762,7 @@ class StateController:
             return self._keep_question(Reply(REFUSED, str(e)))
         if task is None:
             return self._not_understood(root, reason)
-        if task.avoid and not (task.visits or task.patrol or task.reactions or task.avoid_until or task.avoid_after):
+        if task.only_avoids:
             # "stay out of columbus" says what not to do and nothing to do: the same as "don't go to
             # columbus" (dcg.kinds), so the same answer; nothing is flown
             moves = list_phrase([Goal(NAVIGATE, c).describe(self._world) for c in task.avoid], "or")

@@ -49,6 +49,15 @@ from features.featurizer import Featurizer
 FORMAT = "dcg-grounder"
 FORMAT_VERSION = 1
 MODEL_FILE = "model.json"
+#: how the reason of a reading held back for want of confidence begins (the controller says such a
+#: reading back: "I think you mean ...")
+NOT_SURE_REASON = "not sure enough to act"
+
+
+def _unknown_words(tokens: Sequence[str]) -> str:
+    """The reason of an utterance none of whose words the model has seen (the controller names the
+    words back from it: pipeline.control.state_controller)."""
+    return "none of the words (" + " ".join(tokens) + ") was seen in training"
 FEATURES_FILE = "features.npz"
 PARSER_DIR = "parser"
 
@@ -214,8 +223,7 @@ class Grounder:
         tokens = tree.tokens()
         utterance = " ".join(tokens) if utterance is None else utterance
         if not self.known_words(tokens):
-            why = ("empty utterance" if not tokens else
-                   "none of the words (" + " ".join(tokens) + ") was seen in training")
+            why = "empty utterance" if not tokens else _unknown_words(tokens)
             return self._unknown(utterance, tree.strip() if len(tree) else tree, why, start)
         space = self.space(world)
         n = len(space)
@@ -252,7 +260,7 @@ class Grounder:
         needed = max(self.min_confidence, self.min_task_confidence) if kind == Kind.TASK else self.min_confidence
         if kind.acts and confidence < needed:
             suggestion, kind = root, Kind.UNKNOWN
-            reason = f"not sure enough to act (confidence {confidence:.2f})"
+            reason = f"{NOT_SURE_REASON} (confidence {confidence:.2f})"
         task = task_of(root, world) if kind == Kind.TASK else None
         if kind.acts and not suggestion:   # never act on a reading that leaves out part of what was said
             gap = uncovered(tokens, world, root, kind, task)
@@ -275,8 +283,7 @@ class Grounder:
         if not tokens:
             return self._unknown(utterance or "", _flat_tree(()), "empty utterance", start)
         if not self.known_words(tokens):
-            return self._unknown(utterance, _flat_tree(tokens),
-                                 "none of the words (" + " ".join(tokens) + ") was seen in training", start)
+            return self._unknown(utterance, _flat_tree(tokens), _unknown_words(tokens), start)
         if self.parsing == "pcfg" and self.parser is None:
             raise DCGError("this model has no parser; pass a tree (dcg ground --tree '(VP ...)')")
         try:

@@ -69,7 +69,7 @@ from dcg.symbols import SPEECH_ACT, Symbol
 from dcg.tasks import Task, TaskError, task_of
 from dcg.world import World
 from pipeline.synthesis import Controller, SynthesisError, SynthesisResult
-from train.grounder import Grounding
+from train.grounder import NOT_SURE_REASON, Grounding
 
 from . import task_plans
 from .answers import answer as answer_question
@@ -633,7 +633,7 @@ class StateController:
             # a reading held back only for want of confidence is said back; one held back because
             # the words say more or otherwise ("the drill is *not* in the jem") is not, as it would
             # put words in the operator's mouth: its objects are what was understood
-            guess = in_words(world, self._unsure) if reason.startswith(_UNSURE_REASON) else None
+            guess = in_words(world, self._unsure) if reason.startswith(NOT_SURE_REASON) else None
             if guess is not None:   # and how to say a single command plainly
                 example = f" (for example: \"{guess}\")" if len(self._unsure) == 1 and \
                     self._unsure[0].is_action else ""
@@ -998,8 +998,6 @@ def _negated(world: World, fact: Symbol, order: tuple[str, str] | None = None) -
 
 #: the grounder's reason for an empty reading when none of the words is known (train.grounder)
 _UNKNOWN_WORDS = re.compile(r"none of the words \((?P<words>.*)\) was seen in training\Z")
-#: how the grounder's reason starts when it held a reading back for want of confidence (train.grounder)
-_UNSURE_REASON = "not sure enough to act"
 #: the reason of an empty root (dcg.kinds): "not understood" again, in the grounder's terms
 _NOTHING_UNDERSTOOD = classify_root(())[1]
 

@@ -47,8 +47,18 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 
 from .fragment import AnnotationError, annotate, relation_holds
-from .lexicon import COMMAND_VERBS, NOT_NAME_PARTS, TYPE_SYNONYMS, is_english_word, numbered_names, pos_of, word_classes
+from .lexicon import (
+    COMMAND_VERBS,
+    GENERIC_NAME_WORDS,
+    NOT_NAME_PARTS,
+    TYPE_SYNONYMS,
+    is_english_word,
+    numbered_names,
+    pos_of,
+    word_classes,
+)
 from .space import CONTAINER_TYPES
+from .spatial import DIRECTION_ADJECTIVES, DIRECTION_SUFFIXES, extreme
 from .symbols import Symbol
 from .text import tokenize, within_one_edit
 from .tree import Phrase, Word
@@ -58,18 +68,22 @@ __all__ = ["annotate_meaning", "chunk_parse", "find_mentions", "Mention", "CHUNK
 
 #: Bumped whenever the brackets change: a model is trained on one version's trees, and
 #: :class:`train.grounder.Grounder` refuses to parse with another (retrain the model).
-CHUNKER_VERSION = 3   # 2: task phrases (steps, avoidance, conditions, repetition); 3: numbered names,
-# no pronoun parts, clipped module names
+CHUNKER_VERSION = 4   # 2: task phrases (steps, avoidance, conditions, repetition); 3: numbered names,
+# no pronoun parts, clipped module names; 4: placeholder nouns ("the one in the bag"), a module
+# naming an object's place ("the i-hab wrench"), longer relative clauses and side-of wordings
 
 # --- mentions -------------------------------------------------------------------------------
 #: Words that may follow a capsule's name without changing it ("the harmony module").
 CAPSULE_SUFFIXES = frozenset("capsule module node lab laboratory segment section area room bay".split())
 #: Words before a mention that belong to its NP.
 DETERMINERS = frozenset("the a an this that our my your its their his her".split())
-#: Name words too generic to identify an object on their own.
-GENERIC_NAME_WORDS = frozenset("the of and module capsule node lab laboratory experiment "
-                               "international station crew science outpost".split())
 ROBOT_WORDS = frozenset("you yourself u ya".split())
+#: Nouns that stand for an object a modifier then picks out ("the one in i-hab", "the thing in
+#: the bag", "whatever is in the crate"): they name nothing alone, so they are chunked only
+#: where a spatial modifier follows.
+PLACEHOLDER_NOUNS = frozenset("one thing things item stuff object tool thingy gadget".split())
+#: Placeholders said without a determiner.
+BARE_PLACEHOLDERS = frozenset({"whatever", "whatevers", "whatever's"})
 
 
 @dataclass(frozen=True)
@@ -136,9 +150,26 @@ class _Names:
         return set()
 
 
+#: The name tables of the worlds seen last, by identity (a world is immutable: an update is a
+#: new world): parsing and every coverage guard look mentions up again in the same world.
+_NAMES_CACHE: dict[int, tuple[World, _Names]] = {}
+_NAMES_CACHE_SIZE = 16
+
+
+def _names_of(world: World) -> _Names:
+    hit = _NAMES_CACHE.get(id(world))
+    if hit is not None and hit[0] is world:
+        return hit[1]
+    names = _Names(world)
+    if len(_NAMES_CACHE) >= _NAMES_CACHE_SIZE:
+        _NAMES_CACHE.pop(next(iter(_NAMES_CACHE)))
+    _NAMES_CACHE[id(world)] = (world, names)
+    return names
+
+
 def find_mentions(tokens: Sequence[str], world: World) -> list[Mention]:
     """Mentions of world objects, longest first, left to right, not overlapping."""
-    names = _Names(world)
+    names = _names_of(world)
     out: list[Mention] = []
     i, n = 0, len(tokens)
     while i < n:
@@ -191,11 +222,15 @@ def _objects(ids: Iterable[str]) -> list[Symbol]:
 
 def _name_word(tok: str) -> Word:
     tag = pos_of(tok)
-    return Word("CD" if tag == "CD" else "JJ" if tag == "JJ" else "NN", tok)
+    return Word("CD" if tag == "CD" else "JJ" if tag == "JJ" or tok in DIRECTION_ADJECTIVES else "NN", tok)
 
 
 #: Spatial wordings after an object mention: token sequence -> relation.
 _SPATIAL = [
+    (("on", "the", "left", "hand", "side", "of"), "left"), (("on", "the", "right", "hand", "side", "of"), "right"),
+    (("to", "the", "left", "side", "of"), "left"), (("on", "the", "left", "side", "of"), "left"),
+    (("to", "the", "right", "side", "of"), "right"), (("on", "the", "right", "side", "of"), "right"),
+    (("at", "the", "left", "of"), "left"), (("at", "the", "right", "of"), "right"),
     (("to", "the", "left", "of"), "left"), (("on", "the", "left", "of"), "left"),
     (("to", "the", "right", "of"), "right"), (("on", "the", "right", "of"), "right"),
     (("left", "of"), "left"), (("right", "of"), "right"),
@@ -209,7 +244,8 @@ _SPATIAL = [
 ]
 #: Words that may stand between an object and its spatial modifier ("the drill that's ...").
 _LINKERS = frozenset("that which that's thats is sitting located lying floating placed stowed "
-                     "kept stored right just currently sits lies".split())
+                     "kept stored right just currently sits lies here there with us me now still "
+                     "somewhere hanging mounted attached fixed resting parked sat strapped".split())
 #: A linker sequence must not be only a copula: "the camera is in columbus" states a place.
 _COPULAS = frozenset("is sits lies 's are was".split())
 #: Words that state where something is (see ``_Builder._predicates_a_place``).
@@ -218,6 +254,10 @@ PLACE_PREDICATES = frozenset("is are was were 's be been being left put placed m
                              "there's it's where's".split())
 #: Words that open a negated command.
 NEGATED_IMPERATIVES = frozenset("don't dont do never".split())
+#: One-word prepositions that name a relation to an object ("above the laptop"); not "by" ("swing
+#: by harmony") nor "over" ("over to the jem").
+_RELATION_PREPS = {"above": "above", "below": "below", "under": "below", "underneath": "below",
+                   "beneath": "below", "behind": "back", "near": "near", "beside": "near"}
 #: Nouns of a spatial relation ("on the left").
 _RELATION_NOUNS = {"left": "left", "right": "right", "front": "front", "back": "back"}
 #: Words and word pairs that take back what was just said.
@@ -245,7 +285,7 @@ class _Builder:
         self.task_phrases = 0      # how many task phrases the bracketing made
 
     def np(self, m: Mention, det_start: int) -> Phrase:
-        kids: list[Phrase | Word] = [Word("PRP$" if pos_of(w) == "PRP$" else "DT", w)
+        kids: list[Phrase | Word] = [Word("PRP$" if pos_of(w) == "PRP$" else "JJ" if w == "other" else "DT", w)
                                      for w in self.t[det_start:m.start]]
         if m.kind == "robot" and self.t[m.start] in ROBOT_WORDS:
             kids.append(Word("PRP", self.t[m.start]))
@@ -258,27 +298,45 @@ class _Builder:
         # 1. NPs with their determiners, keyed by start token
         chunks: dict[int, tuple[int, Phrase, Mention]] = {}   # start -> (end, node, mention)
         for m in self.mentions:
+            m = self._directed(m)
             d = m.start
-            while d > 0 and t[d - 1] in DETERMINERS and (d - 1) not in {c for c in chunks}:
-                d -= 1
+            while d > 0 and (d - 1) not in chunks and (
+                    t[d - 1] in DETERMINERS or t[d - 1] == "other" and d > 1 and t[d - 2] in DETERMINERS):
+                d -= 1      # "the other wrench"
             chunks[d] = (m.end, self.np(m, d), m)
+        self._placeholders(chunks)
         order = sorted(chunks)
-        # 2. spatial modifiers (object mentions only): attach when the relation holds; right
-        #    to left, so a landmark is modified first ("the screwdriver from the toolbox in destiny")
         items = [(st, *chunks[st][:2], chunks[st][2].ids, chunks[st][2].kind) for st in order]
+        # 1b. a module naming where an object is ("the i-hab wrench", "the columbus camera")
+        i = 0
+        while i + 1 < len(items):
+            st, end, node, ids, kind = items[i]
+            st2, end2, node2, ids2, kind2 = items[i + 1]
+            if kind == "capsule" and kind2 == "object" and end == st2 and len(ids) == 1:
+                (place,) = ids
+                sel = frozenset(o for o in ids2 if relation_holds(world, "inside", o, place))
+                if sel:
+                    items[i] = (st, end2, _P("NP", _objects(sel), node, node2), sel, "object")
+                    del items[i + 1]
+            i += 1
+        # 2. spatial modifiers (object mentions and placeholders only): attach when the relation
+        #    holds; right to left, so a landmark is modified first ("the screwdriver from the
+        #    toolbox in destiny")
         i = len(items) - 2
         while i >= 0:
             st, end, node, ids, kind = items[i]
-            if kind == "object":
-                mod = self._modifier(end, items[i + 1])
+            if kind in ("object", "placeholder"):
+                mod = self._modifier(end, items[i + 1], relative=kind == "placeholder" and t[st] in BARE_PLACEHOLDERS)
                 if mod is not None:
                     mod_node, rel, landmark, mod_end = mod
-                    sel = frozenset(o for o in ids if relation_holds(world, rel, o, landmark))
-                    relative = mod_node.label == "SBAR"     # "the drill that is in the bag"
+                    sel = frozenset(o for o in ids if o != landmark and relation_holds(world, rel, o, landmark))
+                    relative = mod_node.label == "SBAR" or kind == "placeholder"   # "the drill that is in the bag"
                     if sel and (rel != "inside" or relative or not self._predicates_a_place()):
-                        items[i] = (st, mod_end, _P("NP", _objects(sel), node, mod_node), sel, kind)
+                        items[i] = (st, mod_end, _P("NP", _objects(sel), node, mod_node), sel, "object")
                         del items[i + 1]
             i -= 1
+        # a placeholder no modifier picked out names nothing: its words stay the root's
+        items = [item for item in items if item[4] != "placeholder"]
         merged = {st: (end, node, ids, kind) for st, end, node, ids, kind in items}
         # 3. coordination: NP and NP (both capsules or both objects)
         starts = sorted(merged)
@@ -315,6 +373,10 @@ class _Builder:
                     g = node.groundings or ()
                 elif inside and (kind == "capsule" or self._is_place(ids)):
                     g = tuple(_sym("region", "inside", x) for x in sorted(ids))
+                elif kind == "object" and len(preps) == 1 and preps[0] in _RELATION_PREPS and len(ids) == 1:
+                    # "it should be just above the laptop": a place by the laptop, as the
+                    # fragment grounds it, though no object NP before it takes it as a modifier
+                    g = (_sym("region", _RELATION_PREPS[preps[0]], next(iter(ids))),)
                 else:
                     g = node.groundings or ()
                 words = [Word("TO" if w == "to" else "IN", w) for w in preps]
@@ -392,22 +454,92 @@ class _Builder:
 
     def _predicates_a_place(self) -> bool:
         """Whether the utterance has a word that says where something is ("is", "left",
-        "moved"...): then "the wrench in I-Hab" may be the fact itself, not a description,
-        so an inside-PP stays a sibling of the object. Decided from the words alone, so
-        parsing and annotation bracket alike."""
-        return any(w in PLACE_PREDICATES for w in self.t)
+        "moved", the "'s" of "hammer's in the crate"...): then "the wrench in I-Hab" may be
+        the fact itself, not a description, so an inside-PP stays a sibling of the object.
+        Decided from the words alone, so parsing and annotation bracket alike."""
+        return any(w in PLACE_PREDICATES or self._contracted_is(i) for i, w in enumerate(self.t))
 
-    def _modifier(self, end: int, nxt_item: tuple[int, int, Phrase, frozenset[str], str]
-                  ) -> tuple[Phrase, str, str, int] | None:
-        """A spatial PP between an object NP ending at ``end`` and the next NP ``nxt_item``."""
+    def _contracted_is(self, i: int) -> bool:
+        """Whether token i's "'s" is "is" ("the hammer's in the crate", "laptop's sitting in the
+        jem"), not a possessive ("the laptop's left side"): a place word follows it."""
+        t = self.t
+        return t[i].endswith("'s") and i + 1 < self.n and (
+            t[i + 1] in _INSIDE_PREPS or t[i + 1] in ("at", "on", "inside", "back", "now", "still", "over", "up")
+            or t[i + 1] in _LINKERS and t[i + 1] not in ("that", "which", "right", "just"))
+
+    def _direction_words(self, end: int) -> int | None:
+        """Start of a direction adjective (with its suffixes) ending at ``end`` and standing
+        after a determiner ("the left hand", "the top"), else None."""
+        j = end
+        while j > 0 and self.t[j - 1] in DIRECTION_SUFFIXES:
+            j -= 1
+        if j > 1 and self.t[j - 1] in DIRECTION_ADJECTIVES and self.t[j - 2] in DETERMINERS:
+            return j - 1
+        return None
+
+    def _directed(self, m: Mention) -> Mention:
+        """``m`` widened to a direction adjective before it that picks one of its objects out
+        ("the left drill" of two drills, "the top camera"), else ``m``."""
+        if m.kind != "object" or len(m.ids) < 2:
+            return m
+        start = self._direction_words(m.start)
+        if start is None:
+            return m
+        picked = extreme(self.world, m.ids, DIRECTION_ADJECTIVES[self.t[start]])
+        return m if picked is None else Mention(start, m.end, frozenset({picked}), m.kind)
+
+    def _placeholders(self, chunks: dict[int, tuple[int, Phrase, Mention]]) -> None:
+        """Add an NP for each placeholder noun with its determiner ("the other one", "the
+        thing", "whatever"), grounded to what it may stand for: the objects of the nearest
+        object mention before it ("the wrench, the one in i-hab"), else every object that is
+        neither a module nor the robot."""
+        t, world = self.t, self.world
+        taken = {i for st, (e, _n, _m) in chunks.items() for i in range(st, e)}
+        portable = frozenset(o.id for o in world.objects if not o.is_capsule and o.id != world.robot)
+        for i, w in enumerate(t):
+            if i in taken or w not in BARE_PLACEHOLDERS | PLACEHOLDER_NOUNS:
+                continue
+            direction = self._direction_words(i) if w in PLACEHOLDER_NOUNS else None
+            if w in BARE_PLACEHOLDERS:
+                start = i
+            elif direction is not None:
+                start = direction - 1                 # "the left one", "the top one"
+            else:
+                start = i - 1 if i > 0 and (pos_of(t[i - 1]) == "JJ" or t[i - 1] == "other") else i
+                if start == 0 or t[start - 1] not in DETERMINERS:
+                    continue                          # "one more thing": no determiner, no object
+                start -= 1                            # "the other one", "the small thing"
+            if any(k in taken for k in range(start, i)):
+                continue
+            if direction is None and any(e == start and m.kind == "object" for e, _n, m in chunks.values()):
+                continue      # "the wrench, the one in i-hab": the modifier's, see _modifier
+            before = [m for st, (e, _n, m) in chunks.items() if e <= start and m.kind == "object"]
+            ids = max(before, key=lambda m: m.end).ids if before else portable
+            if direction is not None:
+                picked = extreme(world, ids, DIRECTION_ADJECTIVES[t[direction]])
+                ids = frozenset({picked}) if picked else ids
+            if not ids:
+                continue
+            kids = [Word("DT" if k < i and t[k] in DETERMINERS else "JJ" if k < i else "NN", t[k])
+                    for k in range(start, i + 1)]
+            chunks[start] = (i + 1, _P("NP", _objects(ids), *kids), Mention(start, i + 1, ids, "placeholder"))
+            taken |= set(range(start, i + 1))
+
+    def _modifier(self, end: int, nxt_item: tuple[int, int, Phrase, frozenset[str], str],
+                  relative: bool = False) -> tuple[Phrase, str, str, int] | None:
+        """A spatial PP between an object NP ending at ``end`` and the next NP ``nxt_item``
+        (``relative``: a copula after it still describes, "whatever is in the bag")."""
         t = self.t
         nxt, lm_end, lm_node, lm_ids, lm_kind = nxt_item
         j = end
         linkers: list[str] = []
+        if j + 1 < nxt and t[j] in DETERMINERS and t[j + 1] in PLACEHOLDER_NOUNS:
+            linkers += t[j:j + 2]      # an apposition: "the drill, the one on the left of the laptop"
+            j += 2
         while j < nxt and t[j] in _LINKERS:
             linkers.append(t[j])
             j += 1
-        if linkers and linkers[0] in _COPULAS:
+        if (linkers and linkers[0] in _COPULAS or self._contracted_is(end - 1)) and not relative:
             return None
         for seq, rel in _SPATIAL:
             k = j + len(seq)
@@ -424,8 +556,10 @@ class _Builder:
                     g = _sym("region", rel, landmark)
                 pp = _P("PP", [g], *words, lm_node)
                 if linkers:
-                    pp = _P("VP" if linkers[0] not in ("that", "which", "that's", "thats") else "SBAR",
-                            [g], *[Word(pos_of(w), w) for w in linkers], pp)
+                    relative = linkers[0] in ("that", "which", "that's", "thats") or (
+                        len(linkers) > 1 and linkers[1] in PLACEHOLDER_NOUNS)
+                    pp = _P("SBAR" if relative else "VP", [g],
+                            *[Word("NN" if w in PLACEHOLDER_NOUNS else pos_of(w), w) for w in linkers], pp)
                 return pp, rel, landmark, lm_end
         return None
 

@@ -15,7 +15,9 @@ For one child context the best set is {j : p_j > 0.5}; every other set costs
 the sum of |logit_j| of the symbols it flips. The k best sets are therefore
 the k smallest subset sums of those costs, enumerated exactly with a heap over
 the k-1 cheapest flips (a set in the top k never flips a symbol outside them):
-O(n + k log k) per context instead of 2^n.
+O(n + k log k) per context instead of 2^n. A phrase's child contexts differ in a few
+child symbols, so their logits differ in a few symbols: only the first context is
+worked out over the whole space, the others where they differ from it.
 
 The scorer is any callable mapping (phrase index, phrase, contexts) to
 log-probabilities; this module knows nothing of features or weights.
@@ -109,24 +111,165 @@ def _flip_candidates(log_true: np.ndarray, log_false: np.ndarray, k: int
     return best, base, cheap.reshape(shape), c.reshape(shape)
 
 
-def _logits_and_best(scores: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(logits z, log-probability of each context's best set) from a scorer's output."""
-    if scores.ndim == 3:
-        z = scores[..., 1] - scores[..., 0]
-        best = np.maximum(scores[..., 1], scores[..., 0]).sum(axis=-1)
-        return z, best
-    # log sigmoid(|z|) summed: every symbol takes its likelier value
-    return scores, -np.logaddexp(0.0, -np.abs(scores)).sum(axis=-1)
+def log_sigmoid_abs(z: np.ndarray) -> np.ndarray:
+    """log sigmoid(|z|) = -log1p(exp(-|z|)): the log-probability of a symbol's likelier value.
+
+    With x = exp(-|z|), -log1p(x) = -x + x^2/2 - x^3/3 + ..., and where |z| > 12 (x < 6.2e-6:
+    nearly every symbol of a large h2sl space) the dropped terms are under half an ulp, so
+    only the others call numpy's log1p, which is not vectorised (0.5 ms per 35,000 symbols).
+    """
+    x = np.exp(-np.abs(z))
+    out: np.ndarray = x * (x * (0.5 - x / 3.0) - 1.0)
+    near = np.flatnonzero(x > _SERIES_MAX_X)
+    out.flat[near] = -np.log1p(x.flat[near])
+    return out
 
 
-def _cheapest(cost: np.ndarray, m: int, limit: float) -> np.ndarray:
-    """Indices of the (at most) m smallest costs not above ``limit``, ascending by cost."""
-    if m <= 0:
+#: log1p(x) is summed from its series below this x, |z| above this cost (see :func:`log_sigmoid_abs`).
+_SERIES_MAX_X = 6.2e-6
+_SERIES_MIN_COST = 12.0
+
+
+def _sum_log_sigmoid(cost: np.ndarray) -> float:
+    """sum over symbols of log sigmoid(|z|), from their costs |z|: the likeliest set's
+    log-probability in the first context of a phrase.
+
+    It is a constant of the phrase (every solution's score contains it, the other contexts'
+    differences are added to it in float64), so its rounding moves the reported
+    log-probability, not the search. Where |z| > 12 (x = exp(-|z|) < 6.2e-6) the terms are
+    -x + x^2/2 (the next, x^3/3, is under 4e-11 of x), from float32 exponentials (4x faster
+    than float64 here; under 4e-12 off per symbol, at most 1.4e-7 in all on 35,000 symbols)
+    summed in float64; the other symbols are summed exactly.
+    """
+    x = np.empty(cost.shape, dtype=np.float32)
+    np.negative(cost, out=x, casting="same_kind")
+    np.maximum(x, -80.0, out=x)     # float32 exp(-87) is subnormal (slow); such terms are < 2e-38
+    np.exp(x, out=x)
+    near = np.flatnonzero(cost <= _SERIES_MIN_COST)
+    x[near] = 0.0
+    series = -float(x.sum(dtype=np.float64)) + 0.5 * float(np.dot(x, x))
+    return series - float(np.log1p(np.exp(-cost[near])).sum())
+
+
+def _cheapest(cost: np.ndarray, m: int, idx: np.ndarray | None = None) -> np.ndarray:
+    """The (at most) m cheapest symbols by ``cost``, ordered by cost, equal costs by index
+    (symbols with the same features tie exactly): of all symbols, or of the candidates
+    ``idx`` (ascending) when given, ``cost`` then being theirs."""
+    if m <= 0 or cost.size == 0:
         return np.zeros(0, dtype=np.int64)
-    idx = np.flatnonzero(cost <= limit) if limit != float("inf") else np.arange(cost.size)
-    if idx.size > m:
-        idx = idx[np.argpartition(cost[idx], m - 1)[:m]]
-    return idx[np.argsort(cost[idx], kind="stable")]
+    if cost.size > m:
+        kth = np.partition(cost, m - 1)[m - 1]
+        below = np.flatnonzero(cost < kth)
+        pick = np.concatenate((below, np.flatnonzero(cost == kth)[:m - below.size]))
+        pick = pick[np.lexsort((pick, cost[pick]))]
+    else:
+        pick = np.argsort(cost, kind="stable")
+    return pick if idx is None else idx[pick]
+
+
+def _patch(symbols: np.ndarray, changed: np.ndarray, now: np.ndarray) -> np.ndarray:
+    """``symbols`` (ascending) with those in ``changed`` (ascending) replaced by ``now`` (the
+    ones of ``changed`` that qualify in this context), ascending."""
+    if not changed.size:
+        return symbols
+    at = np.searchsorted(changed, symbols)
+    kept = symbols[changed[np.minimum(at, changed.size - 1)] != symbols]
+    return np.sort(np.concatenate((kept, now))) if kept.size else now
+
+
+@dataclass(frozen=True)
+class _ContextSets:
+    """What one child context's set enumeration needs: its likeliest set and the flips to try."""
+    best: float            # log-probability of the likeliest set
+    rows: np.ndarray       # the likeliest set: symbols with logit > 0, ascending
+    flips: np.ndarray      # the cheapest symbols to flip, ascending by cost |logit|
+    n_sets: int            # how many sets to enumerate
+
+
+def _whole_row_sets(zk: np.ndarray, best: float, n_sets: int, margin: float, nonempty: bool) -> _ContextSets:
+    """One context's :class:`_ContextSets` worked out over every symbol (logits ``zk``)."""
+    rows = np.flatnonzero(zk > 0)
+    empty_best = nonempty and rows.size == 0
+    m = n_sets if empty_best else n_sets - 1
+    cost = np.abs(zk)
+    if margin == float("inf") or empty_best:
+        return _ContextSets(best, rows, _cheapest(cost, m), m + 1)
+    pool = np.flatnonzero(cost <= margin)
+    return _ContextSets(best, rows, _cheapest(cost[pool], m, pool), m + 1)
+
+
+#: Spaces up to this many symbols have each context worked out whole (see :func:`_context_sets`).
+_PATCH_MIN_SYMBOLS = 4096
+
+
+def _context_sets(scores: np.ndarray, n_sets: int, margin: float, nonempty: bool
+                  ) -> tuple[np.ndarray, list[_ContextSets]]:
+    """The logits and each context's :class:`_ContextSets` from a scorer's output (see
+    :class:`PhraseScorer`): ``n_sets`` sets are enumerated per context.
+
+    A phrase's contexts differ in a few child symbols, so over a 35,000-symbol space their
+    logits differ in a few dozen symbols: context 0 is worked out over the whole space and
+    every other context from it, patched where its logits differ (D_k):
+
+        best_k = best_0 + sum over j in D_k of (log sigmoid(|z_kj|) - log sigmoid(|z_0j|))
+
+    (the same sum as over every symbol, rounded differently; contexts with the same logits
+    get the same sum, so their ties still go to the better children). A flip dearer than ``margin``
+    cannot come within the margin of the best, so only cheaper ones are candidates; when
+    ``nonempty`` and the likeliest set is empty, its alternatives are needed whatever they
+    cost, and one more set is enumerated (the empty one is never kept).
+    """
+    # log-probabilities: the best sets' sums need no log-sigmoid, every context is summed whole
+    dense_best = np.maximum(scores[..., 1], scores[..., 0]).sum(axis=-1) if scores.ndim == 3 else None
+    z = scores[..., 1] - scores[..., 0] if scores.ndim == 3 else scores
+    z0, n_ctx = z[0], z.shape[0]
+    if z0.size <= _PATCH_MIN_SYMBOLS:
+        # small spaces: a few operations over each whole row cost less than patching
+        best = dense_best if dense_best is not None else -np.logaddexp(0.0, -np.abs(z)).sum(axis=-1)
+        return z, [_whole_row_sets(z[k], float(best[k]), n_sets, margin, nonempty) for k in range(n_ctx)]
+    cost0 = np.abs(z0)
+    best0 = _sum_log_sigmoid(cost0) if dense_best is None else 0.0
+    rows0 = np.flatnonzero(z0 > 0)
+    near0 = np.flatnonzero(cost0 <= margin) if margin != float("inf") else None
+    ranking0 = np.zeros(0, dtype=np.int64)    # context 0's symbols by cost, as far as needed
+    out: list[_ContextSets] = []
+    previous = (rows0[:0], z0[:0])
+    for k in range(n_ctx):
+        # row by row: each comparison stays in cache, where all rows at once did not
+        d = np.flatnonzero(z[k] != z0) if k else rows0[:0]
+        zd = z[k, d]
+        if k and np.array_equal(d, previous[0]) and np.array_equal(zd, previous[1]):
+            out.append(out[-1])      # the same logits as the context before: the same sets
+            continue
+        if dense_best is not None:
+            best_k = float(dense_best[k])
+        else:
+            best_k = best0 + float((log_sigmoid_abs(zd) - log_sigmoid_abs(z0[d])).sum()) if d.size else best0
+        previous = (d, zd)
+        if d.size * 2 > z0.size:       # most of the row differs: it is worked out whole
+            out.append(_whole_row_sets(z[k], best_k, n_sets, margin, nonempty))
+            continue
+        rows = _patch(rows0, d, d[zd > 0])
+        empty_best = nonempty and rows.size == 0
+        m = n_sets if empty_best else n_sets - 1
+        if near0 is not None and not empty_best:
+            pool = _patch(near0, d, d[np.abs(zd) <= margin])
+        else:
+            # every symbol is a candidate: the m cheapest are among the m cheapest outside D_k
+            # (in context 0's order, which they keep) and the m cheapest of D_k
+            length = 2 * m
+            while True:
+                if ranking0.size < min(length, z0.size):
+                    ranking0 = _cheapest(cost0, max(length, 2 * ranking0.size))
+                head = ranking0[:length]
+                outside = head if not d.size else head[d[np.minimum(np.searchsorted(d, head), d.size - 1)] != head]
+                if outside.size >= m or length >= z0.size:
+                    break
+                length *= 2
+            pool = np.sort(np.concatenate((outside[:m], _cheapest(np.abs(zd), m, d))))
+        flips = _cheapest(np.abs(z[k, pool]), m, pool)
+        out.append(_ContextSets(best_k, rows, flips, m + 1))
+    return z, out
 
 
 def k_best_sets(log_true: np.ndarray, log_false: np.ndarray, k: int) -> list[tuple[np.ndarray, float]]:
@@ -181,37 +324,27 @@ def beam_search(tree: Phrase, scorer: PhraseScorer, beam_width: int = 4,
     for i, phrase in enumerate(phrases):
         combos = _child_combinations([beams[c] for c in children[i]], max_contexts)
         contexts = [tuple(beams[c][j].rows for c, j in zip(children[i], choice)) for _, choice in combos]
-        z, base = _logits_and_best(np.asarray(scorer(i, phrase, contexts), dtype=float))
-        # (joint score, context, flip subset): only the kept ones become Solutions. The
-        # cost of flipping symbol j is |z_j|; a flip dearer than the margin cannot come
-        # within the margin of the best, so only cheaper ones are enumerated.
+        z, sets = _context_sets(np.asarray(scorer(i, phrase, contexts), dtype=float),
+                                beam_width, prune_margin, nonempty)
+        # (joint score, context, counter, flip subset): only the kept ones become Solutions
         ranked: list[tuple[float, int, int, tuple[int, ...]]] = []
-        flips: list[np.ndarray] = []
         for k, (child_score, _) in enumerate(combos):
-            cost = np.abs(z[k])
-            # nonempty: when the likeliest set is empty, its alternatives must be enumerated
-            # whatever they cost (the empty set itself is never kept)
-            empty_best = nonempty and not (z[k] > 0).any()
-            n_sets = beam_width + 1 if empty_best else beam_width
-            cheap = _cheapest(cost, n_sets - 1, float("inf") if empty_best else prune_margin)
-            flips.append(cheap)
-            top = child_score + float(base[k])
-            for total, subset in _cheapest_flip_sets(cost[cheap].tolist(), n_sets):
+            c = sets[k]
+            top = child_score + c.best
+            for total, subset in _cheapest_flip_sets(np.abs(z[k, c.flips]).tolist(), c.n_sets):
                 ranked.append((top - total, k, len(ranked), subset))
         # Ties keep enumeration order (better children first), hence the counter.
         ranked.sort(key=lambda t: (-t[0], t[2]))
         kept: list[Solution] = []
-        best_rows: dict[int, list[int]] = {}
         # nonempty skips empty sets, unless nothing else exists (an empty space)
         skip_empty = nonempty and z.shape[-1] > 0
         for score, k, _, subset in ranked:
             if len(kept) >= beam_width or (kept and score < kept[0].score - prune_margin):
                 break
-            rows = best_rows.get(k)
-            if rows is None:
-                rows = best_rows[k] = np.flatnonzero(z[k] > 0).tolist()
+            c = sets[k]
+            rows = c.rows.tolist()
             if subset:
-                rows = sorted(set(rows) ^ {int(flips[k][j]) for j in subset})
+                rows = sorted(set(rows) ^ {int(c.flips[j]) for j in subset})
             if skip_empty and not rows:
                 continue
             p_true = 1.0 / (1.0 + np.exp(-z[k, rows]))

@@ -113,7 +113,7 @@ WORD_CLASSES: dict[str, frozenset[str]] = {
     # politeness, hedges and fillers: no content
     "filler": _words(
         "please pls plz kindly just quickly asap now maybe perhaps possibly um uh er erm hmm so "
-        "well like actually basically really"),
+        "well like actually basically really yo"),
     # address and radio procedure
     "radio": _words("astrobee bee robot buddy houston over out copy roger wilco"),
     "correction": _words("correction actually instead rather sorry mean meant scratch that no wait"),
@@ -137,6 +137,10 @@ WORD_CLASSES: dict[str, frozenset[str]] = {
         "shouts yell yells closed shut blocked sealed locked jammed stuck visited been reached "
         "leave leaves leaving left exit exits exiting finished done"),
 }
+
+#: Name words too generic to identify an object on their own ("the lab", "the module").
+GENERIC_NAME_WORDS = frozenset("the of and module capsule node lab laboratory experiment "
+                               "international station crew science outpost".split())
 
 #: Other words people use for an object type (a type's own name is always known).
 TYPE_SYNONYMS: dict[str, tuple[str, ...]] = {
@@ -166,7 +170,7 @@ for _tag, _ws in {
     "WRB": "where how when why whereabouts where's how's where'd how'd where've",
     "WP": "what who whom what's who's what've what'd whatcha",
     "WDT": "which whichever",
-    "UH": "please pls plz thanks thank ok okay hey hi hello yes no yeah yep nope um uh er erm "
+    "UH": "please pls plz thanks thank ok okay hey hi hello yo yes no yeah yep nope um uh er erm "
           "hmm oops roger copy wilco affirmative negative cheers sorry bye goodbye alright thx ty "
           "lol wow",
     "RB": "not n't now just still also too again back there here then quickly asap really maybe "

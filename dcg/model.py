@@ -73,6 +73,21 @@ class RowScoringModel(Protocol):
 
 
 @runtime_checkable
+class LinearRows(Protocol):
+    """A feature matrix known by its products, for a linear model to fit on without the
+    matrix itself: ``shape`` (rows, features), ``matvec(w)`` = X @ w, ``rmatvec(g)`` = X.T @ g
+    (:class:`train.dataset.FactoredRows`: training rows factored by phrase and symbol).
+    Optionally ``duplicate_columns()`` -> (group of each column, number of groups), columns
+    of one group being identical: the fit then optimises one weight per group."""
+
+    shape: tuple[int, int]
+
+    def matvec(self, w: np.ndarray) -> np.ndarray: ...
+
+    def rmatvec(self, g: np.ndarray) -> np.ndarray: ...
+
+
+@runtime_checkable
 class LinearFactor(Protocol):
     """Optional: a model whose logit is ``X @ coef + intercept``; ``linear_weights()`` returns
     (coef, intercept). Inference then scores phrases from factored features without
@@ -162,7 +177,10 @@ class LogLinearFactorModel:
     """The DCG's log-linear factor: p(true) = sigmoid(w . f + b) over binary features f.
 
     Fitted by L2-regularised conditional log-likelihood with scikit-learn's
-    L-BFGS logistic regression. Parameters (the config's ``model`` section):
+    L-BFGS logistic regression on a sparse matrix, or, on :class:`LinearRows`, with the
+    same objective and the same L-BFGS-B settings on the rows' products (the training
+    rows' factored form: several times faster per iteration than the matrix).
+    Parameters (the config's ``model`` section):
 
     * ``C`` (> 0): inverse regularisation strength, as in scikit-learn;
     * ``class_weight``: ``none`` or ``balanced`` (weights computed from the
@@ -175,6 +193,7 @@ class LogLinearFactorModel:
 
     kind = "loglinear"
     WEIGHTS_FILE = "weights.npz"
+    fits_linear_rows = True     # :meth:`fit` takes :class:`LinearRows` too
 
     def __init__(self, C: float = 10.0, class_weight: str = "none", positive_weight: float = 1.0,
                  max_iter: int = 1000, tol: float = 1e-6, n_threads: int = 1):
@@ -209,7 +228,7 @@ class LogLinearFactorModel:
         return {"C": self.C, "class_weight": self.class_weight, "positive_weight": self.positive_weight,
                 "max_iter": self.max_iter, "tol": self.tol, "n_threads": self.n_threads}
 
-    def fit(self, X: sparse.csr_matrix, y: np.ndarray,
+    def fit(self, X: sparse.csr_matrix | LinearRows, y: np.ndarray,
             sample_weight: np.ndarray | None = None) -> LogLinearFactorModel:
         import warnings
 
@@ -228,6 +247,9 @@ class LogLinearFactorModel:
             return self
         from threadpoolctl import threadpool_limits
 
+        if not sparse.issparse(X) and isinstance(X, LinearRows):
+            with threadpool_limits(self.n_threads):
+                return self._fit_rows(X, y, w)
         clf = LogisticRegression(C=self.C, solver="lbfgs", max_iter=self.max_iter, tol=self.tol)
         # One thread: the problem is small per iteration, and OpenMP threads fighting other
         # processes for cores made fitting 10x slower in wall time on a busy machine.
@@ -238,6 +260,50 @@ class LogLinearFactorModel:
         self.coef_ = clf.coef_.ravel().astype(np.float64)
         self.intercept_ = float(clf.intercept_[0])
         self.n_iter_ = int(np.max(clf.n_iter_))
+        return self
+
+    def _fit_rows(self, X: LinearRows, y: np.ndarray, w: np.ndarray) -> LogLinearFactorModel:
+        """scikit-learn's binary L-BFGS fit (``_logistic_regression_path``) on X's products:
+        the mean weighted log-loss plus ||coef||^2 / (2 C sum(w)), intercept unpenalised,
+        from zeros, with its L-BFGS-B options.
+
+        Identical columns (``X.duplicate_columns()``) share one parameter u per group of k
+        columns, each column's weight being u / sqrt(k): their scores sum to sqrt(k) u and
+        their penalty to u^2, and the L2 optimum gives identical columns equal weights, so
+        this is the same optimum with fewer variables (L-BFGS-B's own work is linear in them)."""
+        from scipy import optimize
+        from scipy.special import expit
+
+        n_features = X.shape[1]
+        duplicates = getattr(X, "duplicate_columns", None)
+        if callable(duplicates):
+            group, n_params = duplicates()
+            factor = (1.0 / np.sqrt(np.bincount(group, minlength=n_params)))[group]
+        else:
+            group, n_params, factor = np.arange(n_features), n_features, np.ones(n_features)
+        target = y.astype(np.float64)
+        sw_sum = float(w.sum())
+        l2 = 1.0 / (self.C * sw_sum)
+        scaled = w / sw_sum
+
+        def loss_gradient(coef: np.ndarray) -> tuple[float, np.ndarray]:
+            weights = coef[:n_params]
+            z = X.matvec(weights[group] * factor) + coef[-1]
+            loss = float(scaled @ (np.logaddexp(0.0, z) - target * z)) + 0.5 * l2 * float(weights @ weights)
+            pointwise = scaled * (expit(z) - target)
+            grad = np.empty_like(coef)
+            grad[:n_params] = np.bincount(group, weights=X.rmatvec(pointwise) * factor,
+                                          minlength=n_params) + l2 * weights
+            grad[-1] = pointwise.sum()
+            return loss, grad
+
+        result = optimize.minimize(loss_gradient, np.zeros(n_params + 1), method="L-BFGS-B", jac=True,
+                                   options={"maxiter": self.max_iter, "maxls": 50, "gtol": self.tol,
+                                            "ftol": 64 * np.finfo(float).eps})
+        self.converged_ = result.status == 0
+        self.coef_ = np.asarray(result.x[:n_params][group] * factor, dtype=np.float64)
+        self.intercept_ = float(result.x[-1])
+        self.n_iter_ = int(min(result.nit, self.max_iter))
         return self
 
     def _check(self, X: sparse.spmatrix) -> None:

@@ -42,11 +42,13 @@ too, not the other way round; ``near`` can disagree both ways (an object 0.9 m
 away is near in the annotation but not in the features when another object of
 its type is 0.3 m from the landmark; the nearest object of a type is always
 near in the features, even 5 m away). ``inside`` and ``connected`` are the same
-in both.
+in both, and so is :func:`extreme` ("the left drill" of two drills), which the
+annotation and the features' ``extreme:`` atom both call.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -66,6 +68,9 @@ __all__ = [
     "NEAR_DISTANCE",
     "SIMPLE_SPATIAL",
     "SPATIAL_RELATIONS",
+    "DIRECTION_ADJECTIVES",
+    "DIRECTION_SUFFIXES",
+    "extreme",
     "relation_holds",
 ]
 
@@ -108,6 +113,17 @@ SIMPLE_SPATIAL: dict[str, str] = {
 }
 #: "next to" / "close to": (JJ next) (PP to NP), the relation ``near``.
 NEAR_ADJ: tuple[str, ...] = ("next", "close")
+#: Adjectives that pick, of several objects of one kind, the one farthest in a direction ("the
+#: left drill", "the right-hand one", "the top camera"): word -> directional relation.
+DIRECTION_ADJECTIVES: dict[str, str] = {
+    "left": "left", "leftmost": "left", "right": "right", "rightmost": "right",
+    "top": "above", "upper": "above", "uppermost": "above", "topmost": "above", "higher": "above",
+    "bottom": "below", "lower": "below", "lowest": "below", "bottommost": "below",
+    "front": "front", "forward": "front", "frontmost": "front",
+    "rear": "back", "aft": "back", "back": "back", "hindmost": "back",
+}
+#: Words that may follow such an adjective without changing it ("the left hand drill").
+DIRECTION_SUFFIXES = frozenset({"hand", "side", "most"})
 
 
 # --- truth -----------------------------------------------------------------------------
@@ -157,3 +173,15 @@ def relation_holds(world: World, relation: str, obj: str, landmark: str) -> bool
     other = max(abs(d[k]) for k in range(3) if k != axis)
     return bool(comp >= DIRECTIONAL_MIN and comp >= DOMINANCE * other
                 and dist <= DIRECTIONAL_MAX_DISTANCE)
+
+
+def extreme(world: World, ids: Iterable[str], relation: str) -> str | None:
+    """The one of ``ids`` farthest in the direction of ``relation`` ("left", "above", ...): it
+    must lead every other by at least :data:`DIRECTIONAL_MIN` along that axis ("the left drill"
+    of two drills side by side), else None (fewer than two with known positions, or a tie)."""
+    axis, sign = DIRECTIONS[relation]
+    pos = _frame_positions(world)
+    placed = sorted(((sign * float(pos[o][axis]), o) for o in set(ids) if o in pos), reverse=True)
+    if len(placed) < 2 or placed[0][0] - placed[1][0] < DIRECTIONAL_MIN:
+        return None
+    return placed[0][1]

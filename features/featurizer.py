@@ -35,8 +35,9 @@ import numpy as np
 from scipy import sparse
 
 from dcg.errors import ModelError
-from dcg.lexicon import is_english_word
+from dcg.lexicon import GENERIC_NAME_WORDS, is_english_word
 from dcg.space import SymbolSpace
+from dcg.spatial import DIRECTION_ADJECTIVES, extreme
 from dcg.text import within_one_edit
 from dcg.tree import Phrase, Word
 
@@ -168,19 +169,76 @@ def _match_names(seq: Sequence[str], index: Mapping[str, list[tuple[tuple[str, .
     return found
 
 
+def _extremes(phrase: Phrase, t: SpaceTables, candidates: set[int]) -> list[int]:
+    """Of several objects the phrase names, the one a direction adjective of its own picks out
+    ("the left drill", "the top camera"), by the annotation's own definition
+    (:func:`dcg.spatial.extreme`)."""
+    if len(candidates) < 2:
+        return []
+    world = t.space.world
+    ids = [world.objects[o].id for o in candidates]
+    out: list[int] = []
+    for w in phrase.words:
+        relation = DIRECTION_ADJECTIVES.get(w.text.lower())
+        picked = extreme(world, ids, relation) if relation else None
+        if picked is not None and t.object_index[picked] not in out:
+            out.append(t.object_index[picked])
+    return out
+
+
+#: stems of name words too generic to tell objects apart ("module" of "japanese experiment module")
+_GENERIC_STEMS = frozenset(stem(w) for w in GENERIC_NAME_WORDS)
+
+
+def _best_parts(seq: Sequence[str], index: Mapping[str, set[int]]) -> set[int]:
+    """Objects named in part by the most distinct words of ``seq``, generic words ("module",
+    "lab") only breaking ties: "the european module" is Columbus, not the Japanese module."""
+    counts: dict[int, float] = {}
+    for s in dict.fromkeys(seq):
+        for o in index.get(s, ()):
+            counts[o] = counts.get(o, 0) + (0.01 if s in _GENERIC_STEMS else 1)
+    if not counts:
+        return set()
+    best = max(counts.values())
+    return {o for o, c in counts.items() if c == best}
+
+
 def _name_stem(s: str, t: SpaceTables, word: str) -> str:
-    """``s``, or the one-word name stem of the world it is a typo of ("hamroni" -> "harmoni");
-    English words the lexicon knows are never typos ("right" is not "light")."""
+    """``s``, or the one-word name stem of the world it is a typo of ("hamroni" -> "harmoni",
+    "harmoney" -> "harmoni"); English words the lexicon knows are never typos ("right" is not
+    "light")."""
     if len(s) < 5 or s in t.part_index or s in t.name_index or s in t.type_index or is_english_word(word):
         return s
-    hit = t.fuzzy.get(s)
+    hit = t.fuzzy.get(word)
     if hit is None:
-        # a typo, or a name clipped to its first letters ("tranq" for tranquility)
-        close = [w for w in t.fuzzy_words if within_one_edit(s, w)]
+        # a typo of the stem or of the word as written, or a name clipped to its first
+        # letters ("tranq" for tranquility)
+        close = {w for w in t.fuzzy_words if within_one_edit(s, w)}
+        close |= {ws for surface, ws in t.fuzzy_surface if within_one_edit(word, surface)}
         if not close:
-            close = [w for w in t.clip_words if len(w) > len(s) and w.startswith(s)]
-        hit = t.fuzzy[s] = close[0] if len(close) == 1 else s
+            close = {w for w in t.clip_words if len(w) > len(s) and w.startswith(s)}
+        hit = t.fuzzy[word] = next(iter(close)) if len(close) == 1 else s
     return hit
+
+
+def _canonical_types(seq: list[str], t: SpaceTables) -> list[str]:
+    """``seq`` with each other name of a type of the world replaced by the type's own stems
+    ("the medical kit" -> "the medkit"): a synonym then names objects exactly as the type word
+    does (whole name, part of a name), which the corpus teaches for every type word."""
+    if not t.synonym_index or not any(s in t.synonym_index for s in seq):
+        return seq
+    out: list[str] = []
+    i = 0
+    while i < len(seq):
+        for said, canonical in sorted(t.synonym_index.get(seq[i], ()), key=lambda e: -len(e[0])):
+            if tuple(seq[i:i + len(said)]) == said:
+                out += canonical
+                i += len(said)
+                break
+        else:
+            out.append(seq[i])
+            i += 1
+    return out
 
 
 @dataclass
@@ -446,20 +504,27 @@ class Featurizer:
         """(row, atom) pairs saying the phrase names the row's object (or its type)."""
         if not self.groups["world_names"]:
             return _EMPTY, _EMPTY
-        own = [_name_stem(stem(w.text), t, w.text.lower()) for w in phrase.words]
+        # an id typed as it is ("wrench_2") is the words of its name ("wrench 2")
+        own = _canonical_types([_name_stem(stem(part), t, part) for w in phrase.words
+                                for part in w.text.lower().split("_") if part], t)
         if not own:
             return _EMPTY, _EMPTY
         named = _match_names(own, t.name_index)
-        subtree = _match_names([stem(w) for w in phrase.tokens()], t.name_index) - named
+        subtree = _match_names(_canonical_types([stem(part) for w in phrase.tokens() for part in w.lower().split("_")
+                                                 if part], t), t.name_index) - named
         # words that spell one object's whole name do not also name others in part
-        # ("mini research module 1" is not "mini research module 2")
-        parts = set() if named else {o for s in own for o in t.part_index.get(s, ())}
+        # ("mini research module 1" is not "mini research module 2"); of the objects named in
+        # part, those that most of the words name ("the american lab" is the US lab, though
+        # "lab" alone is also part of "european lab")
+        parts = set() if named else _best_parts(own, t.part_index)
         typed = {o for s in own for o in t.type_index.get(s, ())} | _match_names(own, t.type_phrase_index)
         if named:   # nor by their type ("drill two" is not drill_1)
             typed &= named
         rows: list[np.ndarray] = []
         atoms: list[np.ndarray] = []
         objects = [(kind, o) for kind, objs in zip(_WORLD_KINDS, (named, subtree, parts, typed)) for o in sorted(objs)]
+        if self.groups["geometry"]:
+            objects += [("extreme", o) for o in _extremes(phrase, t, named | parts | typed)]
         for kind, o in objects:
             r, a = self._object_entries(t, kind, o)
             rows.append(r)
@@ -824,6 +889,13 @@ class Featurizer:
                 if sel_rows.size:
                     parts.append(self._cs_codes(t, base, sel_rows, sel_atoms))
                     part_ctx.append(k)
+        if self.groups["children"]:
+            # amb: a child that grounds several objects at once (as training's context entries)
+            for k, context in enumerate(contexts):
+                amb_rows, amb_atoms = self._ambiguity_entries(t, context)
+                if amb_rows.size:
+                    parts.append(self._cs_codes(t, base, amb_rows, amb_atoms))
+                    part_ctx.append(k)
         rows = [(base.rows[None, :] + (np.arange(n_ctx, dtype=np.int64) * n)[:, None]).ravel()]
         cols = [np.tile(base.values, n_ctx)]
         if parts:
@@ -853,11 +925,11 @@ class Featurizer:
         in a space of 35,000 h2sl symbols), computed on first use and cached with the space;
         a row's value is its signature's, summed in the same order as per row, so the numbers
         are the same to the last bit. A child context's entries are the union over its
-        symbols (binary features), as in training (:meth:`phrase_parts`; :meth:`phrase_rows`
-        leaves out the ``amb`` entries, a known difference), and what scoring them needs that
+        symbols (binary features), as in training (:meth:`phrase_parts`) and in
+        :meth:`phrase_rows`, and what scoring them needs that
         does not depend on the phrase (each entry's atom and its row's signature) is kept per
         context (:meth:`_context_plan`): a phrase then costs a few dict lookups, one gather
-        per entry and one ``bincount`` for all its contexts.
+        per entry and one ``bincount`` per context.
         """
         index = self._require_index()
         t = self.tables(space)
@@ -883,20 +955,43 @@ class Featurizer:
             table = self._atom_table(t, sig, cache, "ws", distinct, ())
             base += np.bincount(w_rows, weights=table[np.searchsorted(distinct, w_atoms), sig.ctx.local[w_rows]],
                                 minlength=n)
-        plans = [(k, plan) for k, context in enumerate(contexts)
-                 if (plan := self._context_plan(t, sig, context)).rows.size]
-        if not plans:
+        plans = [self._context_plan(t, sig, context) for context in contexts]
+        if not any(plan.rows.size for plan in plans):
             return np.broadcast_to(base, (n_ctx, n)).copy()
-        union = sorted_unique(np.concatenate([plan.atoms for _, plan in plans]))
+        union = sorted_unique(np.concatenate([plan.atoms for plan in plans]))
         table = self._atom_table(t, sig, cache, "cs", union, ctx.tolist())
-        # all contexts' entries at once: row k * n + r of context k, the cell of its atom in the
-        # union and its row's signature
-        rows_k = np.concatenate([plan.rows + k * n if k else plan.rows for k, plan in plans])
-        cells = np.concatenate([np.searchsorted(union, plan.atoms)[plan.local] for _, plan in plans])
-        cells *= sig.ctx.n
-        cells += np.concatenate([plan.sig for _, plan in plans])
-        scores = np.bincount(rows_k, weights=table.ravel()[cells], minlength=n_ctx * n).reshape(n_ctx, n)
-        scores += base
+        n_sig = sig.ctx.n
+        if n_ctx * n <= 1 << 16:
+            # small: all contexts' entries at once, row k * n + r of context k (fewer calls)
+            live = [(k, plan) for k, plan in enumerate(plans) if plan.rows.size]
+            rows_k = np.concatenate([plan.rows + k * n if k else plan.rows for k, plan in live])
+            cells = np.concatenate([np.searchsorted(union, plan.atoms)[plan.local] for _, plan in live])
+            cells *= n_sig
+            cells += np.concatenate([plan.sig for _, plan in live])
+            stacked = np.bincount(rows_k, weights=table.ravel()[cells], minlength=n_ctx * n).reshape(n_ctx, n)
+            stacked += base
+            return stacked
+        scores = np.empty((n_ctx, n))
+        # Large: one context at a time, each entry the cell of its atom (in its context's own
+        # rows of the table) and its row's signature: arrays that stay in cache, where all
+        # contexts' entries at once were tens of MB on 35,000-symbol spaces (the same sums).
+        # Contexts with the same entries (their other child symbols add none) are scored once.
+        scored: dict[tuple[int, int], list[int]] = {}
+        for k, plan in enumerate(plans):
+            if not plan.rows.size:
+                scores[k] = base
+                continue
+            same = scored.setdefault((plan.rows.size, plan.atoms.size), [])
+            j = next((j for j in same if np.array_equal(plan.rows, plans[j].rows)
+                      and np.array_equal(plan.atoms, plans[j].atoms)
+                      and np.array_equal(plan.local, plans[j].local)), None)
+            if j is not None:
+                scores[k] = scores[j]
+                continue
+            same.append(k)
+            own = table[np.searchsorted(union, plan.atoms)].ravel()
+            np.add(np.bincount(plan.rows, weights=own[plan.local * n_sig + plan.sig], minlength=n), base,
+                   out=scores[k])
         return scores
 
     def _linear_cache(self, t: SpaceTables, coef: np.ndarray) -> dict:

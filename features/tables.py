@@ -34,7 +34,7 @@ from .selection import (
     is_observed,
     set_description_atoms,
 )
-from .templates import FUNCTION_WORDS, stems
+from .templates import FUNCTION_WORDS, stem, stems
 from .vocab import AtomVocab
 
 #: Roles whose values are world objects (the task classes' capsule roles included, dcg.symbols).
@@ -256,6 +256,12 @@ class SpaceTables:
     #: one-word name and type stems of 5+ letters, and the typos already resolved to them
     fuzzy_words: tuple[str, ...] = ()
     fuzzy: dict[str, str] = field(default_factory=dict)
+    #: the same words as written (surface, stem): a typo is one edit from the word people
+    #: meant, not always from its stem ("harmoney" is harmony, two edits from "harmoni")
+    fuzzy_surface: tuple[tuple[str, str], ...] = ()
+    #: a type's other names as stem sequences -> the type's own stems, for the types of this
+    #: world ("medical kit" -> "medkit"), so a synonym names objects as the type word does
+    synonym_index: dict[str, list[tuple[tuple[str, ...], tuple[str, ...]]]] = field(default_factory=dict)
     #: per-space caches of the featurizer: a child row -> its four entry arrays; a tagged tuple
     #: (("contexts",), ("linear", id), ...) -> that cache's value
     child_cache: dict[Hashable, Any] = field(default_factory=dict)
@@ -358,6 +364,8 @@ def build_tables(space: SymbolSpace, vocab: AtomVocab, groups: Mapping[str, bool
     part_index: dict[str, set[int]] = {}
     type_index: dict[str, set[int]] = {}
     type_phrase_index: dict[str, list[tuple[tuple[str, ...], int]]] = {}
+    synonyms: dict[tuple[str, ...], set[tuple[str, ...]]] = {}
+    surface: set[tuple[str, str]] = set()
     for i, o in enumerate(world.objects):
         for name in o.all_names():
             seq = stems(name)
@@ -375,6 +383,16 @@ def build_tables(space: SymbolSpace, vocab: AtomVocab, groups: Mapping[str, bool
             type_index.setdefault(" ".join(seq), set()).add(i)
             if len(seq) > 1:
                 type_phrase_index.setdefault(seq[0], []).append((seq, i))
+            if said != o.type.replace("_", " "):
+                synonyms.setdefault(seq, set()).add(stems(o.type.replace("_", " ")))
+    for name in {n for o in world.objects for n in o.all_names()} | {o.type for o in world.objects}:
+        for word in name.lower().replace("_", " ").split():
+            if len(word) >= 5 and word not in FUNCTION_WORDS:
+                surface.add((word, stem(word)))
+    synonym_index: dict[str, list[tuple[tuple[str, ...], tuple[str, ...]]]] = {}
+    for seq, types in synonyms.items():
+        if len(types) == 1 and seq not in types:    # a synonym of two of the world's types names neither
+            synonym_index.setdefault(seq[0], []).append((seq, next(iter(types))))
     return SpaceTables(
         space_ref=weakref.ref(space), sym_indptr=sym_indptr, sym_atoms=sym_atoms, sym_row=sym_row,
         uniq_atoms=uniq.astype(np.int64), sym_local=local.astype(np.int64).ravel(),
@@ -382,7 +400,11 @@ def build_tables(space: SymbolSpace, vocab: AtomVocab, groups: Mapping[str, bool
         object_index=object_index, row_object=row_object, obj_indptr=obj_indptr,
         obj_entry_row=obj_entry_row, obj_entry_role=obj_entry_role, name_index=name_index,
         part_index=part_index, type_index=type_index, type_phrase_index=type_phrase_index,
-        fuzzy_words=tuple(sorted(w for w in set(part_index) | set(type_index) if len(w) >= 5)),
+        fuzzy_words=tuple(sorted(w for w in set(part_index) | set(type_index)
+                                 | {seq[0] for entries in name_index.values() for seq, _ in entries
+                                    if len(seq) == 1}
+                                 if len(w) >= 5)),
+        fuzzy_surface=tuple(sorted(surface)), synonym_index=synonym_index,
         clip_words=tuple(sorted({s for o in world.objects if o.is_capsule for n in o.all_names()
                                  for s in stems(n) if len(s) >= 5 and s not in FUNCTION_WORDS})),
         type_value_rows=type_value_rows,

@@ -37,7 +37,7 @@ from pipeline.commands import PROGRESS_COMMANDS, add_quiet, install_signal_handl
 #: Subcommand modules, in the order ``dcg --help`` lists them.
 COMMAND_MODULES = (
     "run", "world", "corpus", "train", "evaluate", "ground", "synth",
-    "scenario", "chat", "sweep",
+    "scenario", "chat", "sweep", "ui",
 )
 
 

@@ -107,7 +107,7 @@ def train_grounder(cfg: Mapping[str, Any], corpus: Corpus | None = None,
     featurizer.freeze_with(rows.feature_keys)
     featurize_s = time.perf_counter() - t0
     log(f"featurised {rows.n_examples} examples, {rows.n_phrases} phrases: {rows.n_rows} rows "
-        f"({rows.n_unique_rows} distinct), {rows.X.shape[1]} features in {featurize_s:.2f}s")
+        f"({rows.n_unique_rows} distinct), {rows.n_features} features in {featurize_s:.2f}s")
     model = make_model(cfg["model"]["kind"], cfg["model"], seed)
     t0 = time.perf_counter()
     fit_kw: dict[str, Any] = {}
@@ -121,14 +121,16 @@ def train_grounder(cfg: Mapping[str, Any], corpus: Corpus | None = None,
 
             fit_kw["validation"] = validation_rows(featurizer, dev, space_of)
             log(f"early stopping on {len(dev)} {dev_split} examples")
-    model.fit(rows.X, rows.y, sample_weight=rows.weight, **fit_kw)
+    # a model that fits on products (the log-linear one) gets the factored rows, others the matrix
+    design = rows.rows if getattr(model, "fits_linear_rows", False) and rows.rows.factored else rows.X
+    model.fit(design, rows.y, sample_weight=rows.weight, **fit_kw)
     fit_s = time.perf_counter() - t0
     log(f"fitted the {model.kind} factor model in {fit_s:.2f}s")
     parser, parser_s = _fit_parser([e.tree for e in examples]) if fit_parser else (None, 0.0)
     digest = corpus_hash(examples)
     report = TrainReport(
         n_examples=rows.n_examples, n_phrases=rows.n_phrases, n_rows=rows.n_rows,
-        n_unique_rows=rows.n_unique_rows, n_features=int(rows.X.shape[1]),
+        n_unique_rows=rows.n_unique_rows, n_features=rows.n_features,
         n_positive_rows=int(rows.weight[rows.y].sum()), featurize_s=featurize_s, fit_s=fit_s,
         parser_s=parser_s, train_s=time.perf_counter() - t_start,
         optimizer_iterations=int(getattr(model, "n_iter_", 0)),

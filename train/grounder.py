@@ -32,7 +32,7 @@ import numpy as np
 from dcg import __version__
 from dcg.chunker import CHUNKER_VERSION, chunk_parse
 from dcg.corpus import SPACE_BUILDERS
-from dcg.coverage import uncovered
+from dcg.coverage import lone_visit_command, uncovered
 from dcg.errors import DCGError, ModelError
 from dcg.inference import Context, beam_search
 from dcg.kinds import Kind, canonical_root, classify_root
@@ -254,6 +254,8 @@ class Grounder:
             PhraseGrounding(p.label, tuple(p.tokens()), sets[i], sol.probabilities)
             for i, (p, sol) in enumerate(zip(result.phrases, result.solutions)))
         root = canonical_root(sets[len(phrases) - 1])
+        trip = lone_visit_command(tokens, world, root)     # "head over to columbus": visit(columbus) alone
+        root = (trip,) if trip is not None else root
         kind, reason = classify_root(root, world)
         confidence = min(result.solutions[-1].probabilities, default=1.0)
         suggestion: tuple[Symbol, ...] = ()

@@ -281,7 +281,7 @@ def format_report(report: Mapping[str, Any]) -> str:
               "", "## The paper's scenarios", "", report["scenario_table"], ""]
     for s in report["scenarios"]:
         lines.append(f"- {s['name']}: " + " / ".join(f"\"{t['utterance']}\" -> {t['reply']}" for t in s["turns"]))
-    ui = report.get("mlflow_ui") or {"command": "mlflow ui --backend-store-uri sqlite:///mlruns/mlflow.db"}
+    ui = report.get("mlflow_ui") or {"command": "dcg ui"}
     lines += ["", f"Model: {report['model_dir']}; results: {report['output_dir']}; "
                   f"mlflow run {report['mlflow_run_id']} (open with: {ui['command']}"
                   + (f", then {ui['url']}" if ui.get("url") else "") + ")"]

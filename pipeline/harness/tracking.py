@@ -3,9 +3,9 @@
 Without ``MLFLOW_TRACKING_URI`` (or a config's ``mlflow.tracking_uri``), runs
 go to a local SQLite store inside the checkout, ``mlruns/mlflow.db``, with
 artifacts under ``mlruns/artifacts`` (for any sqlite store, an ``artifacts``
-folder beside its database file): no server. ``mlflow ui --backend-store-uri
-sqlite:///mlruns/mlflow.db`` opens it. A run whose body raises is ended with
-status FAILED (mlflow's context manager does this), so a crash never leaves a
+folder beside its database file): no server. ``dcg ui`` (:mod:`pipeline.commands.ui`)
+opens it, as ``mlflow ui --backend-store-uri sqlite:///mlruns/mlflow.db`` does. A run
+whose body raises is ended with status FAILED (mlflow's context manager does this), so a crash never leaves a
 run looking finished.
 
 Every experiment this module creates or first uses is tagged
@@ -18,9 +18,11 @@ switch at the top of the sidebar ("GenAI" / "Model training", kept in the browse
 local storage as ``mlflow.workflowType_v1``), else GenAI. So every address
 :func:`ui_url` makes (the ones ``dcg train`` and ``dcg run`` print) carries
 ``?workflowType=machine_learning`` (:data:`UI_VIEW`), which opens an experiment on its
-runs and a run on its page, whatever the browser's switch says. (Checked in the UI's
-own code, ``mlflow/server/js/build``, and in a headless Chromium against
-``mlflow ui``; the README's "Looking at runs in the mlflow UI" says how to look.)
+runs and a run on its page, whatever the browser's switch says. No server-side setting,
+environment variable or flag changes the first choice (the page is a static bundle with GenAI
+as its default), so ``dcg ui`` prints these addresses. (Checked in the UI's own code,
+``mlflow/server/js/build``, and in a headless Chromium against ``dcg ui``; the README's
+"Looking at runs in the mlflow UI" says how to look.)
 
 Every run gets the standard tags of :func:`run_tags` (``dcg.kind``, ``dcg.config``,
 ``dcg.corpus``, ``dcg.corpus.version``, the git commit as
@@ -76,14 +78,23 @@ EXPERIMENT_DESCRIPTIONS = {
 }
 
 
+def _default_store() -> Path:
+    return repo_root() / "mlruns" / "mlflow.db"
+
+
 def default_tracking_uri() -> str:
-    store = repo_root() / "mlruns"
-    store.mkdir(parents=True, exist_ok=True)
-    return f"sqlite:///{store / 'mlflow.db'}"
+    _default_store().parent.mkdir(parents=True, exist_ok=True)
+    return f"sqlite:///{_default_store()}"
 
 
 def resolve_tracking_uri(configured: str | None = None) -> str:
     return os.environ.get("MLFLOW_TRACKING_URI") or configured or default_tracking_uri()
+
+
+def named_tracking_uri(configured: str | None = None) -> str:
+    """:func:`resolve_tracking_uri` without creating the default store's folder (to name or read a
+    store, not to write one)."""
+    return os.environ.get("MLFLOW_TRACKING_URI") or configured or f"sqlite:///{_default_store()}"
 
 
 def _quiet_mlflow() -> None:
@@ -152,9 +163,10 @@ def ui_url(run_id: str | None = None, experiment: str | None = None, host: str =
 
 
 def ui_command(tracking_uri: str | None = None) -> str:
-    """The shell command that opens this store in the mlflow UI."""
-    uri = resolve_tracking_uri(tracking_uri)
-    return f"mlflow ui --backend-store-uri {uri}"
+    """The shell command that opens this store in the mlflow UI (``dcg ui``, which starts
+    ``mlflow server`` on it at port 5000 and prints the model-training addresses)."""
+    uri = named_tracking_uri(tracking_uri)
+    return "dcg ui" if uri == f"sqlite:///{_default_store()}" else f"dcg ui --set mlflow.tracking_uri={uri}"
 
 
 # --- standard run tags -------------------------------------------------------------------

@@ -35,6 +35,7 @@ OUTPUTS: dict[str, tuple[list[str], list[str]]] = {
     "models": (["bench_models_quick_latest.csv"], []),
     "simulation": (["bench_simulation_quick_latest.csv"], ["bench_simulation_quick.png"]),
     "specwriting": (["specwriting_quick_latest.csv"], ["specwriting.quick.png"]),
+    "startup": (["startup.quick.csv"], []),
     "synthesis": (["bench_synthesis_quick_latest.csv"], ["bench_synthesis_quick.png"]),
 }
 #: What marks a quick run's file (so it never overwrites a full run's).

@@ -48,3 +48,40 @@ def test_readings_that_leave_something_out_are_caught(iss, utterance, root, why)
 ])
 def test_readings_that_cover_the_words_pass(iss, utterance, root):
     assert gap(iss, utterance, root) is None
+
+
+@pytest.mark.parametrize("utterance,root,asks", [
+    ("check if the drill is in the jem", "located(drill,jem)", True),
+    ("see if the camera is still in columbus", "located(camera,columbus)", True),
+    ("do you know where the drill is, grab it", "action(pickup,drill)", True),
+    # "see if you can ..." asks the listener to do it
+    ("let's see if you can find your way over to columbus", "action(navigate,columbus)", False),
+    ("see if you could grab the drill for me", "action(pickup,drill)", False),
+])
+def test_an_open_question_withholds_action_but_a_request_in_its_words_does_not(iss, utterance, root, asks):
+    reason = gap(iss, utterance, root)
+    assert (reason is not None and "ask" in reason) == asks, reason
+
+
+@pytest.mark.parametrize("utterance,root,withheld", [
+    ("carry the toolbox to the cupola", "action(pickup,toolbox)", True),
+    ("could you bring the drill over to harmony for me", "action(pickup,drill)", True),
+    ("bring me the drill from the jem", "action(pickup,drill)", False),       # a source, not a goal
+    ("take the camera", "action(pickup,camera)", False),
+    ("would you mind opening the hatch to node 3 so I can float through?", "action(navigate,node3)", True),
+    ("go through the hatch to node 3", "action(navigate,node3)", False),
+    ("is there a passage from columbus to the cupola?", "connected(columbus,cupola)", True),
+    ("there is a passage from columbus to the cupola", "connected(columbus,cupola)", False),
+])
+def test_deliveries_hatch_operations_and_questions_of_ways_are_not_acted_on(iss, utterance, root, withheld):
+    assert (gap(iss, utterance, root) is not None) == withheld
+
+
+@pytest.mark.parametrize("utterance,root,withheld", [
+    ("do not bring the toolbox", "action(pickup,toolbox)", True),
+    ("Astrobee, never go to columbus", "action(navigate,columbus)", True),
+    ("please don't fly to the cupola", "action(navigate,cupola)", True),
+    ("go to columbus, don't dawdle", "action(navigate,columbus)", False),
+])
+def test_a_command_opened_by_a_negation_is_not_acted_on(iss, utterance, root, withheld):
+    assert (gap(iss, utterance, root) is not None) == withheld

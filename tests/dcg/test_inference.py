@@ -106,3 +106,66 @@ def test_grounder_beam_width_one_is_greedy(grounder, paper_examples):
         grounder.beam_width = old
     assert g4.score >= g1.score - 1e-9
     assert g4.root == ex.tree.groundings
+
+
+def _dense_context_sets(z, n_sets, margin, nonempty):
+    """Each context worked out over the whole space, as the beam search did before patching."""
+    out = []
+    for zk in z:
+        cost = np.abs(zk)
+        rows = np.flatnonzero(zk > 0)
+        empty_best = nonempty and rows.size == 0
+        m = n_sets if empty_best else n_sets - 1
+        pool = np.arange(zk.size) if empty_best else np.flatnonzero(cost <= margin)
+        flips = pool[np.lexsort((pool, cost[pool]))][:m]
+        out.append((float(-np.logaddexp(0.0, -cost).sum()), rows, flips, m + 1))
+    return out
+
+
+@pytest.mark.parametrize("patched", [True, False])
+@pytest.mark.parametrize("seed", range(40))
+def test_patched_contexts_equal_each_context_worked_out_whole(seed, patched, monkeypatch):
+    """Contexts that share most logits with the first (as a phrase's child contexts do) get the
+    same sets, flips and best log-probability as when each is worked out over every symbol;
+    tied costs go to the lower index. ``patched``: the large spaces' path, on small ones."""
+    from dcg import inference
+    from dcg.inference import _context_sets
+
+    if patched:
+        monkeypatch.setattr(inference, "_PATCH_MIN_SYMBOLS", 0)
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 400))
+    n_ctx = int(rng.integers(1, 9))
+    z0 = np.round(rng.normal(-15, 12, n))     # rounded: exact ties, as same-feature symbols have
+    z = np.tile(z0, (n_ctx, 1))
+    for k in range(1, n_ctx):
+        changed = rng.integers(0, n, int(rng.choice([0, 3, n // 2, n])))
+        z[k, changed] = np.round(rng.normal(-3, 6, changed.size))
+    if n_ctx > 2 and seed % 3 == 0:
+        z[2] = z[1]                            # a context with the same logits as the one before
+    margin = float(rng.choice([2.0, 5.0, np.inf]))
+    nonempty = bool(seed % 2)
+    width = int(rng.integers(1, 6))
+    two_d = seed % 4 != 3
+    scores = z if two_d else np.stack([-np.logaddexp(0.0, z), -np.logaddexp(0.0, -z)], axis=-1)
+    logits, got = _context_sets(scores, width, margin, nonempty)
+    assert np.allclose(logits, z, rtol=0, atol=1e-9)
+    for g, (best, rows, flips, n_sets) in zip(got, _dense_context_sets(z, width, margin, nonempty), strict=True):
+        assert np.isclose(g.best, best, rtol=0, atol=1e-9)
+        assert g.rows.tolist() == rows.tolist()
+        assert g.flips.tolist() == flips.tolist()
+        assert g.n_sets == n_sets
+
+
+def test_log_sigmoid_sums_are_accurate_over_the_whole_range():
+    from dcg.inference import _sum_log_sigmoid, log_sigmoid_abs
+
+    cost = np.concatenate([np.linspace(0, 40, 4001), [60.0, 100.0, 800.0, np.inf]])
+    exact = -np.logaddexp(0.0, -cost)
+    assert np.allclose(log_sigmoid_abs(cost), exact, rtol=1e-15, atol=0)
+    assert np.allclose(log_sigmoid_abs(-cost), exact, rtol=1e-15, atol=0)
+    assert abs(_sum_log_sigmoid(cost) - exact.sum()) < 1e-10
+    assert _sum_log_sigmoid(np.zeros(0)) == 0.0
+    # the float32 tail's worst case: every symbol just past the series' threshold
+    tail = np.full(35_000, 12.001)
+    assert abs(_sum_log_sigmoid(tail) + np.logaddexp(0.0, -tail).sum()) < 1.4e-7

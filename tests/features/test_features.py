@@ -209,3 +209,65 @@ def test_inference_matrix_matches_training_keys(trained, corpus, paper_examples)
             X = f.phrase_matrix(p, space, [context])
             assert X.shape == (n, f.n_features) and X.nnz == len(expected)
             assert np.all(X.data == 1)
+
+
+@pytest.fixture()
+def kit_space():
+    return build_symbol_space(world_from_dict({
+        "name": "kits", "robot": "astrobee",
+        "objects": [
+            {"id": "halo", "type": "capsule", "names": ["halo"], "position": [0, 0, 0]},
+            {"id": "harmony", "type": "capsule", "names": ["harmony", "node 2"], "position": [5, 0, 0]},
+            {"id": "us_lab", "type": "capsule", "names": ["us lab", "american laboratory"], "position": [9, 0, 0]},
+            {"id": "columbus", "type": "capsule", "names": ["columbus", "european lab"], "position": [9, 5, 0]},
+            {"id": "astrobee", "type": "robot", "in": "halo", "position": [0.2, 0, 0]},
+            {"id": "medkit", "type": "medkit", "in": "halo", "position": [0.5, 0, 0]},
+            {"id": "drill_1", "type": "drill", "in": "halo", "position": [0.5, 0.6, 0]},
+            {"id": "drill_2", "type": "drill", "in": "halo", "position": [0.5, -0.6, 0]},
+        ],
+        "connections": [["halo", "harmony"], ["harmony", "us_lab"], ["harmony", "columbus"]],
+    }))
+
+
+def named_as(rows, kind):
+    return sorted(sym for sym, atoms in rows.items()
+                  if sym.startswith("object(") and has(atoms, T_WS, f"{kind}:object", "cls=object"))
+
+
+def test_a_type_synonym_names_an_object_as_the_type_word_does(kit_space):
+    f = Featurizer()
+    for phrase in ("(NP (DT the) (NN medical) (NN kit))", "(NP (DT the) (NN med) (NN kit))", "(NP (DT the) (NN medkit))"):
+        assert named_as(atoms_by_row(f, kit_space, phrase), "name") == ["object(medkit)"], phrase
+
+
+def test_a_typo_one_edit_from_the_written_name_is_the_name(kit_space):
+    # "harmoney" is two edits from the stem "harmoni" but one from "harmony"
+    assert named_as(atoms_by_row(Featurizer(), kit_space, "(NP (NN harmoney))"), "name") == ["object(harmony)"]
+
+
+def test_the_object_most_name_words_fit_is_the_one_named_in_part(kit_space):
+    f = Featurizer()
+    assert named_as(atoms_by_row(f, kit_space, "(NP (DT the) (JJ american) (NN lab))"), "name_part") == ["object(us_lab)"]
+    assert named_as(atoms_by_row(f, kit_space, "(NP (DT the) (NN lab))"), "name_part") == ["object(columbus)",
+                                                                                          "object(us_lab)"]
+
+
+def test_a_direction_adjective_marks_the_extreme_named_object(kit_space):
+    f = Featurizer()       # +y is left: drill_1 is the left one
+    assert named_as(atoms_by_row(f, kit_space, "(NP (DT the) (JJ left) (NN drill))"), "extreme") == ["object(drill_1)"]
+    assert named_as(atoms_by_row(f, kit_space, "(NP (DT the) (JJ right) (NN drill))"), "extreme") == ["object(drill_2)"]
+    assert named_as(atoms_by_row(f, kit_space, "(NP (DT the) (JJ top) (NN drill))"), "extreme") == []
+    assert named_as(atoms_by_row(Featurizer({"geometry": False}), kit_space,
+                             "(NP (DT the) (JJ left) (NN drill))"), "extreme") == []
+
+
+def test_an_id_typed_as_it_is_names_its_object(kit_space):
+    assert named_as(atoms_by_row(Featurizer(), kit_space, "(NP (NN drill_2))"), "name") == ["object(drill_2)"]
+
+
+def test_generic_name_words_only_break_ties(kit_space):
+    # "laboratory" is part of the US lab's name, "european" of Columbus's: "the european
+    # laboratory" is Columbus (a distinctive word outweighs a generic one)
+    f = Featurizer()
+    assert named_as(atoms_by_row(f, kit_space, "(NP (DT the) (JJ european) (NN laboratory))"),
+                    "name_part") == ["object(columbus)"]

@@ -186,7 +186,7 @@ def _contexts_of(ex, space):
 
 
 def _ambiguous(space, context) -> bool:
-    """A child grounds several objects at once (the ``amb`` entries; see the xfail below)."""
+    """A child grounds several objects at once (the ``amb`` entries)."""
     return any(sum(space.symbols[g].cls == "object" for g in child) > 1 for child in context)
 
 
@@ -204,11 +204,12 @@ def test_linear_logits_match_the_feature_matrix(corpus, fitted):
     assert checked > 40
 
 
-@pytest.mark.xfail(strict=True, reason="Featurizer.phrase_rows (the feature-matrix path: the neural model, "
-                   "fast_linear off) leaves out the amb entries of a child that grounds several objects, "
-                   "which training (phrase_parts) and linear_logits include; found in issue 18's work, not fixed")
 def test_feature_matrix_has_the_ambiguity_entries(corpus, fitted):
+    """Featurizer.phrase_rows (the feature-matrix path: the neural model, fast_linear off) has the
+    amb entries of a child that grounds several objects, as training and linear_logits do."""
     f, coef, spaces, _ = fitted
+    amb = f.vocab.id("amb")
+    checked = 0
     for ex in corpus:
         space = spaces[ex.id]
         for p, contexts in _contexts_of(ex, space):
@@ -216,6 +217,8 @@ def test_feature_matrix_has_the_ambiguity_entries(corpus, fitted):
                 if _ambiguous(space, c):
                     z = f.linear_logits(p, space, [c], coef, 0.25)
                     assert np.allclose(z.ravel(), f.phrase_matrix(p, space, [c]) @ coef + 0.25, rtol=0, atol=1e-9)
+                    checked += 1
+    assert amb >= 0 and checked > 10
 
 
 def test_merged_entries_equal_sorted_entries(corpus, fitted, monkeypatch):

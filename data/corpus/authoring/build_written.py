@@ -57,7 +57,13 @@ FAMILIES = ("navigation", "objects", "connections_talk", "voices_ops", "voices_p
 #: A third round of 400 lines from a third list (what to do on arrival, fetching verbs inside
 #: questions, facts with a contrast, purpose clauses, log-style talk) was measured worse on the
 #: blind sets in aggregate (0.86/0.81/0.81 right against 0.88/0.83/0.83) and is not in the corpus.
-LATER_FAMILIES = ("tasks", "tasks_order", "tasks_avoid", "tasks_react", "phrasing2", "phrasing3")
+#: ``phrasing4`` (picking one object out: "the one in i-hab", "the thing in the bag", sources,
+#: typos of object words) and ``phrasing5`` (narrated facts of place and connection, corrections
+#: and hesitations in flights, orders that are questions) were written by two writer sessions from
+#: the brief plus lists drawn from free4 and free5's errors (both dev sets since); free6 was
+#: written blind before either list and is not read.
+LATER_FAMILIES = ("tasks", "tasks_order", "tasks_avoid", "tasks_react", "phrasing2", "phrasing3",
+                  "phrasing4", "phrasing5")
 
 
 def kind_tags(meaning: str) -> list[str]:

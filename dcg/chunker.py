@@ -69,8 +69,10 @@ __all__ = ["annotate_meaning", "chunk_parse", "find_mentions", "Mention", "CHUNK
 #: Bumped whenever the brackets change: a model is trained on one version's trees, and
 #: :class:`train.grounder.Grounder` refuses to parse with another (retrain the model).
 CHUNKER_VERSION = 4   # 2: task phrases (steps, avoidance, conditions, repetition); 3: numbered names,
-# no pronoun parts, clipped module names; 4: placeholder nouns ("the one in the bag"), a module
-# naming an object's place ("the i-hab wrench"), longer relative clauses and side-of wordings
+# no pronoun parts, clipped module names; 4: placeholder nouns ("the thing in the bag") and
+# appositions ("the wrench, the one in i-hab"), a module naming an object's place ("the i-hab
+# wrench"), direction adjectives ("the left drill"), longer relative clauses and side-of
+# wordings, the contracted "is" ("hammer's in the crate"), "above/near X" as a place
 
 # --- mentions -------------------------------------------------------------------------------
 #: Words that may follow a capsule's name without changing it ("the harmony module").
@@ -489,10 +491,11 @@ class _Builder:
         return m if picked is None else Mention(start, m.end, frozenset({picked}), m.kind)
 
     def _placeholders(self, chunks: dict[int, tuple[int, Phrase, Mention]]) -> None:
-        """Add an NP for each placeholder noun with its determiner ("the other one", "the
-        thing", "whatever"), grounded to what it may stand for: the objects of the nearest
-        object mention before it ("the wrench, the one in i-hab"), else every object that is
-        neither a module nor the robot."""
+        """Add an NP for each placeholder noun with its determiner ("the thing", "the left
+        one", "whatever"), grounded to what it may stand for: the objects of the nearest object
+        mention before it ("the drill ... the left one"), else every object that is neither a
+        module nor the robot. Right after an object mention, "the one" is no NP of its own: it
+        opens that mention's modifier ("the wrench, the one in i-hab", see :meth:`_modifier`)."""
         t, world = self.t, self.world
         taken = {i for st, (e, _n, _m) in chunks.items() for i in range(st, e)}
         portable = frozenset(o.id for o in world.objects if not o.is_capsule and o.id != world.robot)

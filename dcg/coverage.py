@@ -31,6 +31,10 @@ a question of ways  "is there a passage from esprit to the         nothing: aske
 a negated command   "do not bring the toolbox", "never go to ..."  nothing: the words say not to
 ==================  =============================================  ==============================
 
+One reading is made, not withheld, from the same cues: :func:`lone_visit_command` reads a lone
+``visit(X)`` as the trip to X it says ("head over to columbus for me") when none of the cues above
+is there, X is the only module named and a verb of motion or a goal word comes before it.
+
 The cues are closed lists of words (below), not learnt: they only ever *withhold* action, so a cue
 that fires wrongly costs a "did you mean" and never a wrong flight. Single commands are checked
 only where such a cue comes with a second capsule ("head over to harmony without going via

@@ -19,13 +19,15 @@ import json
 import os
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
-from scipy import sparse
 
 from .errors import ConfigError, ModelError
 from .readers import load_json_file, load_npz
+
+if TYPE_CHECKING:   # scipy.sparse is imported where a matrix is made: about 0.2 s of every start-up
+    from scipy import sparse
 
 FACTOR_FILE = "factor.json"
 
@@ -245,6 +247,7 @@ class LogLinearFactorModel:
             self.coef_ = np.zeros(n_features)
             self.intercept_ = 30.0 if y.all() else -30.0
             return self
+        from scipy import sparse
         from threadpoolctl import threadpool_limits
 
         if not sparse.issparse(X) and isinstance(X, LinearRows):

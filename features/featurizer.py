@@ -29,10 +29,9 @@ import uuid
 from collections import OrderedDict
 from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy import sparse
 
 from dcg.errors import ModelError
 from dcg.lexicon import GENERIC_NAME_WORDS, is_english_word
@@ -55,6 +54,9 @@ from .templates import (
     stem,
 )
 from .vocab import ATOM_BITS, MAX_ATOMS, AtomVocab, FeatureIndex, pack
+
+if TYPE_CHECKING:   # scipy.sparse is imported where a matrix is made: about 0.2 s of every start-up
+    from scipy import sparse
 
 #: A child context: for each child phrase, the rows (symbol indices) of its grounding set.
 ChildContext = Sequence[Sequence[int]]
@@ -1080,4 +1082,6 @@ def rows_to_csr(rows: np.ndarray, cols: np.ndarray, n_rows: int, n_cols: int) ->
     indptr = np.zeros(n_rows + 1, dtype=np.int64)
     np.cumsum(np.bincount(rows, minlength=n_rows), out=indptr[1:])
     indices = cols[order].astype(np.int32 if n_cols < 2**31 else np.int64)
+    from scipy import sparse
+
     return sparse.csr_matrix((np.ones(indices.size), indices, indptr), shape=(n_rows, n_cols))

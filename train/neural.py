@@ -59,16 +59,18 @@ import math
 import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy import sparse
 
 from dcg.config import Choice, Range, defaults
 from dcg.errors import ConfigError, ModelError
 from dcg.model import class_sample_weights, log_sigmoid_pair, register_model_kind
 
 from .config import register_model_schema
+
+if TYPE_CHECKING:   # scipy.sparse is imported where a matrix is made: about 0.2 s of every start-up
+    from scipy import sparse
 
 KIND = "neural"
 INSTALL_HINT = "install the neural extra: pip install .[neural]"
@@ -255,6 +257,8 @@ class NeuralFactorModel:
             validation: tuple[sparse.csr_matrix, np.ndarray, np.ndarray | None] | None = None
             ) -> NeuralFactorModel:
         """Fit on (X, y, sample_weight); early stopping on ``validation`` or a seeded hold-out."""
+        from scipy import sparse
+
         torch = _torch()
         X = sparse.csr_matrix(X)
         y = np.asarray(y, dtype=bool)
@@ -396,6 +400,8 @@ class NeuralFactorModel:
 
     @staticmethod
     def _tensors(torch, X, y):
+        from scipy import sparse
+
         X = sparse.csr_matrix(X)
         cols = torch.from_numpy(X.indices.astype(np.int64))
         offsets = torch.from_numpy(X.indptr[:-1].astype(np.int64))
@@ -419,6 +425,8 @@ class NeuralFactorModel:
             raise ModelError("the factor model is not fitted")
 
     def decision_function(self, X: sparse.csr_matrix) -> np.ndarray:
+        from scipy import sparse
+
         self._require()
         X = sparse.csr_matrix(X)
         if X.shape[1] != self._n_features:
@@ -533,6 +541,8 @@ def validation_rows(featurizer: Any, examples: Iterable[Any], space_of: Callable
     """(X, y, weight) of ``examples`` (e.g. the dev split) in a *frozen* featurizer's columns,
     merged like the training rows; features the featurizer never saw are dropped.
     Pass it as ``NeuralFactorModel.fit(..., validation=...)``."""
+    from scipy import sparse
+
     from .dataset import build_training_rows
 
     if not featurizer.fitted:

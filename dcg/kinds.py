@@ -31,10 +31,12 @@ Two readings that say the same thing in two notations are written one way by
 :func:`canonical_root` before the policy looks at them: ``visit(X)`` beside
 ``action(navigate,X)`` and nothing else is the command ("head over to X"), and
 ``negated(navigate,X)`` beside ``avoid(X)`` for the same capsules is the one
-avoidance ("don't go in X"). A lone ``visit(X)`` stays as grounded (not
-understood): on the dev sets it was as often a partial reading of something
-else ("could you pressurize the airlock") as a command. Any other mixture stays
-as grounded.
+avoidance ("don't go in X"). A lone ``visit(X)`` stays as grounded here: on the
+dev sets it was as often a partial reading of something else ("could you
+pressurize the airlock") as a command, so only the words can tell, and the
+grounder asks them (:func:`dcg.coverage.lone_visit_command`: X the only module
+named, a verb of motion or a goal word before it, no cue of anything more). Any
+other mixture stays as grounded.
 """
 
 from __future__ import annotations

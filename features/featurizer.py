@@ -223,6 +223,11 @@ def _name_stem(s: str, t: SpaceTables, word: str) -> str:
     return hit
 
 
+def _id_parts(word: str) -> list[str]:
+    """A lower-cased word, an id typed as it is ("wrench_2") split into the words of its name."""
+    return [part for part in word.lower().split("_") if part]
+
+
 def _canonical_types(seq: list[str], t: SpaceTables) -> list[str]:
     """``seq`` with each other name of a type of the world replaced by the type's own stems
     ("the medical kit" -> "the medkit"): a synonym then names objects exactly as the type word
@@ -506,14 +511,13 @@ class Featurizer:
         """(row, atom) pairs saying the phrase names the row's object (or its type)."""
         if not self.groups["world_names"]:
             return _EMPTY, _EMPTY
-        # an id typed as it is ("wrench_2") is the words of its name ("wrench 2")
         own = _canonical_types([_name_stem(stem(part), t, part) for w in phrase.words
-                                for part in w.text.lower().split("_") if part], t)
+                                for part in _id_parts(w.text)], t)
         if not own:
             return _EMPTY, _EMPTY
         named = _match_names(own, t.name_index)
-        subtree = _match_names(_canonical_types([stem(part) for w in phrase.tokens() for part in w.lower().split("_")
-                                                 if part], t), t.name_index) - named
+        subtree = _match_names(_canonical_types([stem(part) for w in phrase.tokens() for part in _id_parts(w)], t),
+                               t.name_index) - named
         # words that spell one object's whole name do not also name others in part
         # ("mini research module 1" is not "mini research module 2"); of the objects named in
         # part, those that most of the words name ("the american lab" is the US lab, though

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from pipeline.harness.tracking import model_training_url
+
 if TYPE_CHECKING:
     import subprocess
 
@@ -46,14 +48,6 @@ class ExperimentAddress:
 
 class UIError(Exception):
     """The server could not be started or asked (the message says why and what to do)."""
-
-
-def model_training_url(base: str, experiment_id: str, run_id: str | None = None) -> str:
-    """The UI address of an experiment (or one of its runs) in the model-training view."""
-    from pipeline.harness.tracking import UI_VIEW
-
-    where = f"experiments/{experiment_id}" + (f"/runs/{run_id}" if run_id else "")
-    return f"{base.rstrip('/')}/#/{where}?{UI_VIEW}"
 
 
 def _rest(base: str, endpoint: str, body: dict | None = None, timeout: float = 30.0) -> dict:

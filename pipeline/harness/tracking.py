@@ -150,16 +150,22 @@ def _setup(experiment: str, uri: str):
     return mlflow
 
 
+def model_training_url(base: str, experiment_id: str | None, run_id: str | None = None) -> str:
+    """The UI address of an experiment (or one of its runs; with no experiment, the list) in
+    the model-training view."""
+    where = "experiments" + (f"/{experiment_id}" if experiment_id is not None else "") \
+        + (f"/runs/{run_id}" if run_id else "")
+    return f"{base.rstrip('/')}/#/{where}?{UI_VIEW}"
+
+
 def ui_url(run_id: str | None = None, experiment: str | None = None, host: str = "http://127.0.0.1:5000") -> str:
     """The mlflow UI's address of a run (or an experiment), in its model-training view."""
     import mlflow
 
     if run_id is not None:
-        exp_id = mlflow.get_run(run_id).info.experiment_id
-        return f"{host}/#/experiments/{exp_id}/runs/{run_id}?{UI_VIEW}"
+        return model_training_url(host, mlflow.get_run(run_id).info.experiment_id, run_id)
     exp = mlflow.get_experiment_by_name(experiment or "")
-    where = f"experiments/{exp.experiment_id}" if exp is not None else "experiments"
-    return f"{host}/#/{where}?{UI_VIEW}"
+    return model_training_url(host, exp.experiment_id if exp is not None else None)
 
 
 def ui_command(tracking_uri: str | None = None) -> str:

@@ -1,7 +1,8 @@
 """Shared pieces of the tests of bad input (the robustness suite, tests/dcg/test_robustness_*.py and
 tests/pipeline/commands/test_robustness.py, and the readers' own tests): run ``dcg`` in-process, bound
-the time, write files, check a refusal. The suite's fixtures (``tiny_model``, ``dcg_logs_in_tmp``)
-are in tests/conftest.py."""
+the time, write files, check a refusal; and the live members of a process group, which the
+interrupt and ``dcg ui`` tests check are gone. The suite's fixtures (``tiny_model``,
+``dcg_logs_in_tmp``) are in tests/conftest.py."""
 
 from __future__ import annotations
 
@@ -115,3 +116,19 @@ def rechecksum(model_dir: Path) -> None:
     doc["checksums"] = {name: hashlib.sha256((model_dir / name).read_bytes()).hexdigest()
                         for name in doc["checksums"]}
     doc_path.write_text(json.dumps(doc), encoding="utf-8")
+
+
+def group_members(*pgids: int) -> list[int]:
+    """Live processes (neither zombie nor dead) of the process groups ``pgids``, from /proc."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()   # after "(comm)": state, ppid, pgrp, ...
+        if fields[0] not in "ZX" and int(fields[2]) in pgids:
+            found.append(int(entry.name))
+    return found

@@ -20,6 +20,7 @@ import urllib.request
 from pathlib import Path
 
 import pytest
+from robustness_helpers import group_members
 
 from pipeline.cli import main
 from pipeline.harness import mlflow_server, tracking
@@ -57,22 +58,6 @@ def test_a_port_in_use_is_refused_with_the_way_out(tmp_path, capsys, monkeypatch
         port = taken.getsockname()[1]
         assert main(["ui", "--port", str(port), "--set", f"mlflow.tracking_uri=sqlite:///{db}"]) == 2
     assert f"--port {port}: something already listens" in capsys.readouterr().err
-
-
-def _group_members(pgids: set[int]) -> list[int]:
-    """The live processes in these process groups (zombies, already dead, excluded)."""
-    found = []
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            stat = (entry / "stat").read_text()
-        except OSError:
-            continue
-        fields = stat[stat.rindex(")") + 2:].split()
-        if fields[0] != "Z" and int(fields[2]) in pgids:
-            found.append(int(entry.name))
-    return found
 
 
 def _lines(stream) -> queue.Queue:
@@ -124,7 +109,7 @@ def test_dcg_ui_serves_the_store_prints_its_model_training_addresses_and_stops_c
         with urllib.request.urlopen(f"{base}/get-artifact?path=summary.md&run_uuid={parent.info.run_id}",
                                     timeout=30) as artifact:
             assert "| test | 0.990 |" in artifact.read().decode()
-        assert _group_members({server_pid}), "the server's process group should be running"
+        assert group_members(server_pid), "the server's process group should be running"
 
         proc.send_signal(signal.SIGINT)                # Ctrl-C
         assert proc.wait(30) == 0
@@ -132,9 +117,9 @@ def test_dcg_ui_serves_the_store_prints_its_model_training_addresses_and_stops_c
         assert not log.exists(), "a clean stop removes the server's log"
         # the server, its uvicorn child and the kill -9 watcher all end
         deadline = time.monotonic() + 15
-        while _group_members({server_pid, proc.pid}) and time.monotonic() < deadline:
+        while group_members(server_pid, proc.pid) and time.monotonic() < deadline:
             time.sleep(0.2)
-        assert _group_members({server_pid, proc.pid}) == []
+        assert group_members(server_pid, proc.pid) == []
     finally:
         for pgid in {proc.pid, server_pid} - {None}:
             with contextlib.suppress(ProcessLookupError, PermissionError):

@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 import pytest
+from robustness_helpers import group_members
 
 from dcg import processes
 from pipeline.harness import reaper
@@ -82,22 +83,6 @@ def wait_for(predicate, timeout: float, what: str, proc: subprocess.Popen | None
             pytest.fail(f"{what}: the process ended first (exit {proc.returncode})")
         time.sleep(poll)
     pytest.fail(f"{what}: not within {timeout:.0f}s")
-
-
-def group_members(pgid: int) -> list[int]:
-    """Live (not zombie) processes of process group ``pgid``."""
-    out = []
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            text = (entry / "stat").read_text()
-        except OSError:
-            continue
-        fields = text[text.rfind(")") + 2:].split()
-        if int(fields[2]) == pgid and fields[0] not in "ZX":
-            out.append(int(entry.name))
-    return out
 
 
 def children_of(pid: int) -> list[int]:
